@@ -1,0 +1,1 @@
+"""Analyses on the models: flutter sweeps, static aeroelasticity (more follow)."""

@@ -1,0 +1,272 @@
+"""Flutter sweep: eigenvalues over an airspeed grid, tracked modes, located crossings.
+
+All A(V) of the grid are built and solved in one batched call; the modes are followed by
+eigenvector correlation (:mod:`aselin.analysis.tracking`); each change of sign of a
+tracked mode's real part is then located by root-finding on that mode between the two
+grid points, so the reported speeds do not depend on the grid. A real eigenvalue through
+zero is divergence and is reported apart from flutter.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.optimize import brentq
+
+from aselin.analysis.static import reversal_speed
+from aselin.analysis.tracking import mac, track_modes
+from aselin.design import Design
+from aselin.models.airspeed import AirspeedModel
+from aselin.models.wing import wing_airspeed_model
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+__all__ = ["Crossing", "FlutterResult", "flutter_sweep", "sweep_model"]
+
+RTOL = 1e-12  # relative tolerance of the root-finding on speeds (the contract is 1e-6)
+# A root counts as unstable when its damping ratio is below -NEUTRAL: round-off leaves
+# the roots of a conservative system (V = 0) about 1e-16 |lambda| either side of the axis.
+NEUTRAL = 1e-10
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """A tracked mode's damping changing sign."""
+
+    speed: float  # [m/s]
+    frequency_hz: float  # [Hz], of the mode at the crossing
+    mode: int  # index into FlutterResult's modes
+    kind: Literal["onset", "recovery"]  # onset: becomes unstable; recovery: stable again
+
+
+@dataclass(frozen=True)
+class FlutterResult:
+    """Tracked eigenvalues over airspeed and the instabilities found in them.
+
+    Column p of ``eigenvalues`` follows one mode; the first ``n_modes`` columns are the
+    physical modes (upper half-plane or real at the lowest speed, ordered by frequency
+    there), the rest their conjugate partners.
+    """
+
+    speed: np.ndarray  # (n,) airspeed grid [m/s]
+    eigenvalues: np.ndarray  # (n, n_states) tracked eigenvalues [1/s]
+    n_modes: int  # number of physical modes
+    mode_labels: tuple[str, ...]  # (n_modes,) dominant coordinate of each mode at the lowest speed
+    crossings: tuple[Crossing, ...]  # every onset and recovery, by increasing speed
+    divergence_speed: float | None  # [m/s], lowest real eigenvalue through zero; None if none in range
+    reversal_speed: float | None  # [m/s], static control reversal (exact, not limited to the grid)
+    title: str  # what was swept, for plots and tables
+
+    @property
+    def modes(self) -> np.ndarray:
+        """(n, n_modes) eigenvalues of the physical modes [1/s]."""
+        return self.eigenvalues[:, : self.n_modes]
+
+    @property
+    def damping(self) -> np.ndarray:
+        """(n, n_modes) damping ratio zeta = -Re(lambda)/|lambda| [-]."""
+        lam = self.modes
+        mag = np.abs(lam)
+        return np.where(mag > 0, -lam.real / np.where(mag > 0, mag, 1.0), 0.0)
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        """(n, n_modes) damped frequency |Im(lambda)|/(2 pi) [Hz]."""
+        return np.abs(self.modes.imag) / (2 * np.pi)
+
+    @property
+    def flutter(self) -> Crossing | None:
+        """The lowest-speed onset, or ``None`` when the range is flutter free."""
+        return next((c for c in self.crossings if c.kind == "onset"), None)
+
+    @property
+    def flutter_speed(self) -> float | None:
+        """[m/s]"""
+        return None if self.flutter is None else self.flutter.speed
+
+    @property
+    def flutter_frequency_hz(self) -> float | None:
+        """[Hz]"""
+        return None if self.flutter is None else self.flutter.frequency_hz
+
+    def to_json(self) -> dict[str, object]:
+        """The JSON contract of ``aselin flutter --json``."""
+        return {
+            "flutter_speed": self.flutter_speed,
+            "flutter_frequency_hz": self.flutter_frequency_hz,
+            "crossings": [
+                {"speed": c.speed, "frequency_hz": c.frequency_hz, "mode": c.mode, "kind": c.kind}
+                for c in self.crossings
+            ],
+            "divergence_speed": self.divergence_speed,
+            "reversal_speed": self.reversal_speed,
+        }
+
+    # Plotting lives in aselin.plots; these delegate and return the matplotlib objects.
+    def plot_vg(self, ax: Axes | None = None):
+        from aselin.plots.flutter import plot_vg
+
+        return plot_vg(self, ax=ax)
+
+    def plot_vf(self, ax: Axes | None = None):
+        from aselin.plots.flutter import plot_vf
+
+        return plot_vf(self, ax=ax)
+
+    def plot_real_part(self, ax: Axes | None = None):
+        from aselin.plots.flutter import plot_real_part
+
+        return plot_real_part(self, ax=ax)
+
+    def plot_root_locus(self, ax: Axes | None = None):
+        from aselin.plots.flutter import plot_root_locus
+
+        return plot_root_locus(self, ax=ax)
+
+
+def speed_grid(design: Design) -> np.ndarray:
+    """The design's sweep grid [m/s]."""
+    sw = design.sweep
+    return np.linspace(sw.v_min, sw.v_max, sw.n)
+
+
+def _validated_speeds(speeds: ArrayLike) -> np.ndarray:
+    v = np.asarray(speeds, dtype=float)
+    if v.ndim != 1 or v.size < 2:
+        raise ValueError(f"speeds: shape {v.shape}, expected a 1-D grid of at least 2 airspeeds [m/s]")
+    if not np.all(np.isfinite(v)) or v[0] < 0 or np.any(np.diff(v) <= 0):
+        raise ValueError("speeds: expected finite, non-negative, strictly increasing airspeeds [m/s]")
+    return v
+
+
+def _locate(
+    model: AirspeedModel,
+    *,
+    v0: float,
+    v1: float,
+    ends: tuple[complex, complex],
+    vectors: tuple[np.ndarray, np.ndarray],
+    upper: bool,
+) -> tuple[float, complex]:
+    """Speed in [v0, v1] where a tracked mode's real part vanishes, and its eigenvalue there.
+
+    Inside the bracket the mode is the eigenvalue that correlates best with the mode's
+    eigenvectors at both ends and lies nearest the line between its end eigenvalues: the
+    eigenvectors tell veering modes apart, the eigenvalues tell apart the two branches that
+    leave a coalescence (whose eigenvectors are the same).
+    """
+    lam0, lam1 = ends
+    step = max(abs(lam1 - lam0), np.finfo(float).tiny)
+
+    def follow(v: float) -> complex:
+        lam, vec = np.linalg.eig(model.state_matrix(v))
+        predicted = lam0 + (lam1 - lam0) * (v - v0) / (v1 - v0)
+        score = mac(vectors[0][:, None], vec)[0] + mac(vectors[1][:, None], vec)[0] - np.abs(lam - predicted) / step
+        score = np.where((lam.imag >= 0) if upper else (lam.imag <= 0), score, -np.inf)
+        return complex(lam[np.argmax(score)])
+
+    def real_part(v: float, band: float) -> float:
+        lam = lam0 if v == v0 else lam1 if v == v1 else follow(v)
+        return lam.real - band * abs(lam)
+
+    # Root-find on Re(lambda) itself when the ends bracket it; when an end lies in the
+    # neutral band (a conservative system, an undamped coalescence) its sign is round-off,
+    # so root-find on the edge of the band, the same test that classified the grid points.
+    clear = all(abs(lam.real) > NEUTRAL * abs(lam) for lam in ends)
+    band = 0.0 if clear else NEUTRAL
+    root = brentq(real_part, v0, v1, args=(band,), xtol=1e-12, rtol=RTOL)
+    return float(root), follow(root)
+
+
+def sweep_model(
+    model: AirspeedModel, speeds: ArrayLike, *, title: str = "", reversal: float | None = None
+) -> FlutterResult:
+    """Flutter sweep of any airspeed-polynomial model over ``speeds`` [m/s]."""
+    v = _validated_speeds(speeds)
+    lam, vec = np.linalg.eig(model.state_matrix(v))
+    order = track_modes(lam, vec)
+
+    # Physical modes: upper half-plane or real at the lowest speed, by frequency there.
+    first = lam[0, order[0]]
+    physical = np.flatnonzero(first.imag >= 0)
+    physical = physical[np.argsort(first.imag[physical], kind="stable")]
+    order = order[:, np.concatenate([physical, np.setdiff1d(np.arange(order.shape[1]), physical)])]
+    n_modes = physical.size
+    lam = np.take_along_axis(lam, order, axis=1)
+
+    def mode_vector(k: int, p: int) -> np.ndarray:
+        return vec[k, :, order[k, p]]
+
+    energy = model.group_energy(vec[0][:, order[0, :n_modes]])
+    groups = list(energy)
+    shares = np.array([energy[g] for g in groups])
+    labels = tuple(groups[i] for i in shares.argmax(axis=0))
+
+    # det A(V) = prod(lambda) changes sign exactly when a real root crosses zero (a complex
+    # pair contributes |lambda|^2 > 0): the parity of the negative real roots tells
+    # divergence brackets from flutter brackets without any tolerance.
+    real = lam.imag == 0
+    parity = np.count_nonzero(real & (lam.real < 0), axis=1) % 2
+    crossings = []
+    modes = lam[:, :n_modes]
+    unstable = modes.real > NEUTRAL * np.abs(modes)
+    for k, p in zip(*np.nonzero(unstable[1:] != unstable[:-1]), strict=True):
+        ends = (complex(lam[k, p]), complex(lam[k + 1, p]))
+        if parity[k] != parity[k + 1] and (ends[0].imag == 0 or ends[1].imag == 0):
+            continue  # a real root through zero: divergence, below
+        upper = ends[0].imag >= 0 and ends[1].imag >= 0
+        speed, root = _locate(
+            model, v0=v[k], v1=v[k + 1], ends=ends, vectors=(mode_vector(k, p), mode_vector(k + 1, p)), upper=upper
+        )
+        kind = "onset" if unstable[k + 1, p] else "recovery"
+        crossings.append(Crossing(speed, abs(root.imag) / (2 * np.pi), int(p), kind))
+    crossings.sort(key=lambda c: c.speed)
+
+    return FlutterResult(
+        speed=v,
+        eigenvalues=lam,
+        n_modes=n_modes,
+        mode_labels=labels,
+        crossings=tuple(crossings),
+        divergence_speed=_divergence(model, v, lam, parity),
+        reversal_speed=reversal,
+        title=title,
+    )
+
+
+def _divergence(model: AirspeedModel, v: np.ndarray, lam: np.ndarray, parity: np.ndarray) -> float | None:
+    """Lowest speed where a real eigenvalue crosses zero into the right half-plane.
+
+    ``parity`` (of the number of negative real roots) is the sign of det A(V); the
+    crossing is located by root-finding on det A(V) itself.
+    """
+    positive = np.count_nonzero((lam.imag == 0) & (lam.real > 0), axis=1)
+    for k in np.flatnonzero(parity[1:] != parity[:-1]):
+        if positive[k + 1] > positive[k]:
+
+            def det(speed: float) -> float:
+                return float(np.linalg.det(model.state_matrix(speed)))
+
+            return float(brentq(det, v[k], v[k + 1], xtol=1e-12, rtol=RTOL))
+    return None
+
+
+def flutter_sweep(design: Design, speeds: ArrayLike | None = None, *, title: str | None = None) -> FlutterResult:
+    """Flutter sweep of the design's wing (literature spring hinge, or binary model).
+
+    Parameters
+    ----------
+    speeds
+        Airspeed grid [m/s]; the design's ``[sweep]`` grid when omitted.
+    """
+    v = speed_grid(design) if speeds is None else speeds
+    return sweep_model(
+        wing_airspeed_model(design),
+        v,
+        title=design.name if title is None else title,
+        reversal=reversal_speed(design),
+    )

@@ -1,0 +1,40 @@
+"""Static aeroelasticity of the wing (seed appendix A): control reversal.
+
+Divergence, the other static instability, is found by the flutter sweep as a real
+eigenvalue through zero, because it must include whatever holds the control surface.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from aselin.design import Design
+from aselin.models.wing import wing_matrices
+
+__all__ = ["reversal_speed"]
+
+
+def reversal_speed(design: Design) -> float | None:
+    """Airspeed [m/s] at which the wing's total lift due to a held control rotation vanishes.
+
+    The rotation beta is imposed (whatever holds it), the wing twists and bends statically
+    under the aerodynamic load it causes, and the lift of the whole span is
+    L = 1/2 rho V^2 (l_w . q_w + l_beta beta) with K_ww(V) q_w = -K_wbeta(V) beta. L/beta
+    vanishes where det [[K_ww(u), K_wbeta(u)], [l_w, l_beta]] = 0, u = rho V^2: a linear
+    generalised eigenvalue problem in u, solved exactly (no speed grid).
+
+    Returns ``None`` for a wing without control surface or without a real reversal speed.
+    """
+    wm = wing_matrices(design)
+    if not wm.has_control:
+        return None
+    n = wm.n
+    m0 = np.vstack([np.hstack([wm.stiffness[:2, :2], np.zeros((2, 1))]), wm.lift[None, :]])
+    m1 = np.vstack([wm.aero_stiffness[:2, :], np.zeros((1, n))])
+    u = scipy.linalg.eigvals(m0, -m1)
+    u = u[np.isfinite(u)]
+    u = u[(np.abs(u.imag) <= 1e-9 * np.abs(u)) & (u.real > 0)].real
+    if u.size == 0:
+        return None
+    return float(np.sqrt(u.min() / wm.rho))

@@ -1,0 +1,1 @@
+"""Physical models: the wing and its aerodynamics (actuators follow)."""

@@ -1,0 +1,1 @@
+"""Plotting: draws the results of aselin.analysis; never computes them."""

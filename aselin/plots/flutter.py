@@ -1,0 +1,123 @@
+"""V-g, V-f, real part and root-locus plots of a flutter sweep."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from aselin.plots.style import DIVERGENCE_COLOR, FLUTTER_COLOR, axes_or_new, finish, mode_color
+
+if TYPE_CHECKING:
+    from aselin.analysis.flutter import FlutterResult
+
+SPEED_LABEL = "airspeed V [m/s]"
+
+
+def _mode_name(result: FlutterResult, p: int) -> str:
+    return f"mode {p}: {result.mode_labels[p]}"
+
+
+def _mark_instabilities(result: FlutterResult, ax: Axes, values: np.ndarray | None = None) -> None:
+    """Vertical markers at flutter onsets and divergence."""
+    for c in result.crossings:
+        if c.kind == "onset":
+            ax.axvline(c.speed, color=FLUTTER_COLOR, ls="--", lw=0.9)
+            ax.annotate(
+                f"flutter {c.speed:.1f} m/s",
+                (c.speed, 1.0),
+                xycoords=("data", "axes fraction"),
+                xytext=(3, -12),
+                textcoords="offset points",
+                fontsize=8,
+            )
+    if result.divergence_speed is not None:
+        ax.axvline(result.divergence_speed, color=DIVERGENCE_COLOR, ls=":", lw=1.2)
+        ax.annotate(
+            f"divergence {result.divergence_speed:.1f} m/s",
+            (result.divergence_speed, 0.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(-3, 4),
+            textcoords="offset points",
+            fontsize=8,
+            ha="right",
+            color=DIVERGENCE_COLOR,
+        )
+
+
+def plot_vg(result: FlutterResult, ax: Axes | None = None) -> tuple[Figure, Axes]:
+    """Damping ratio of each tracked mode against airspeed."""
+    fig, ax = axes_or_new(ax)
+    for p in range(result.n_modes):
+        ax.plot(result.speed, result.damping[:, p], color=mode_color(p), label=_mode_name(result, p))
+    ax.axhline(0.0, color="0.3", lw=0.8)
+    _mark_instabilities(result, ax)
+    finish(ax, SPEED_LABEL, "damping ratio ζ [–]", f"V-g: {result.title}" if result.title else None)
+    ax.legend(fontsize=8, loc="best")
+    return fig, ax
+
+
+def plot_vf(result: FlutterResult, ax: Axes | None = None) -> tuple[Figure, Axes]:
+    """Damped frequency of each tracked mode against airspeed."""
+    fig, ax = axes_or_new(ax)
+    for p in range(result.n_modes):
+        ax.plot(result.speed, result.frequency_hz[:, p], color=mode_color(p), label=_mode_name(result, p))
+    _mark_instabilities(result, ax)
+    ax.set_ylim(bottom=0.0)
+    finish(ax, SPEED_LABEL, "frequency f [Hz]", f"V-f: {result.title}" if result.title else None)
+    ax.legend(fontsize=8, loc="best")
+    return fig, ax
+
+
+def plot_vf_vg(result: FlutterResult) -> tuple[Figure, np.ndarray]:
+    """The V-f (top) and V-g (bottom) pair of the seed's figures 2.3-2.5 and B.0.4-B.0.6."""
+    fig, axes = plt.subplots(2, 1, figsize=(7.0, 7.0), sharex=True, layout="constrained")
+    plot_vf(result, ax=axes[0])
+    plot_vg(result, ax=axes[1])
+    axes[0].set_xlabel("")
+    axes[1].set_title("")
+    axes[0].set_title(result.title)
+    axes[1].get_legend().remove()
+    return fig, axes
+
+
+def plot_real_part(result: FlutterResult, ax: Axes | None = None) -> tuple[Figure, Axes]:
+    """Real part of every eigenvalue (all modes, real roots included) against airspeed."""
+    fig, ax = axes_or_new(ax)
+    for p in range(result.n_modes):
+        ax.plot(result.speed, result.modes[:, p].real, color=mode_color(p), label=_mode_name(result, p))
+    # Real roots that are conjugate partners of no physical mode (after a pair splits).
+    partners = result.eigenvalues[:, result.n_modes :]
+    real_partner = np.where(partners.imag == 0, partners.real, np.nan)
+    if np.isfinite(real_partner).any():
+        ax.plot(result.speed, real_partner, color="0.5", lw=1.0, ls="-.", label="real roots (split pairs)")
+    ax.axhline(0.0, color="0.3", lw=0.8)
+    _mark_instabilities(result, ax)
+    finish(ax, SPEED_LABEL, "Re λ [1/s]", f"Real part of the poles: {result.title}" if result.title else None)
+    ax.legend(fontsize=8, loc="best")
+    return fig, ax
+
+
+def plot_root_locus(result: FlutterResult, ax: Axes | None = None) -> tuple[Figure, Axes]:
+    """Eigenvalues in the complex plane (upper half), coloured by airspeed."""
+    fig, ax = axes_or_new(ax, figsize=(7.0, 5.0))
+    lam = result.eigenvalues
+    upper = lam.imag >= 0
+    speeds = np.broadcast_to(result.speed[:, None], lam.shape)
+    points = ax.scatter(lam.real[upper], lam.imag[upper], c=speeds[upper], cmap="viridis", s=4, linewidths=0)
+    for p in range(result.n_modes):
+        ax.annotate(
+            result.mode_labels[p],
+            (lam[0, p].real, abs(lam[0, p].imag)),
+            xytext=(4, 4),
+            textcoords="offset points",
+            fontsize=8,
+            color=mode_color(p),
+        )
+    ax.axvline(0.0, color="0.3", lw=0.8)
+    fig.colorbar(points, ax=ax, label=SPEED_LABEL)
+    finish(ax, "Re λ [1/s]", "Im λ [rad/s]", f"Root locus against airspeed: {result.title}" if result.title else None)
+    return fig, ax

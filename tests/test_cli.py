@@ -1,0 +1,172 @@
+"""The command line and the report, end to end."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from aselin import flutter_sweep
+from aselin.cli import main
+from aselin.report import write_report
+
+from .conftest import DATA, DESIGNS
+
+SCRIPT = Path(sys.executable).with_name("aselin")
+
+
+def _json(capsys, argv):
+    assert main(argv) == 0
+    out, _ = capsys.readouterr()
+    return json.loads(out)
+
+
+def test_flutter_json_is_the_library_result(capsys, literature):
+    out = _json(capsys, ["flutter", str(DESIGNS / "literature.toml"), "--json"])
+    assert out == json.loads(json.dumps(flutter_sweep(literature).to_json()))
+    assert out["flutter_speed"] == pytest.approx(74.8107, abs=1e-4)
+
+
+def test_flutter_set_overrides_a_design_key(capsys):
+    out = _json(
+        capsys,
+        ["flutter", str(DESIGNS / "literature.toml"), "--json", "--set", "control_surface.stiffness_per_span=1e3"],
+    )
+    assert out["flutter_speed"] == pytest.approx(37.4245, abs=1e-4)
+    assert out["crossings"][0] == {
+        "speed": out["flutter_speed"],
+        "frequency_hz": out["flutter_frequency_hz"],
+        "mode": 0,
+        "kind": "onset",
+    }
+
+
+def test_flutter_sweep_flags(capsys):
+    out = _json(
+        capsys, ["flutter", str(DESIGNS / "binary.toml"), "--json", "--v-min", "10", "--v-max", "60", "--n", "50"]
+    )
+    assert out == {
+        "flutter_speed": None,
+        "flutter_frequency_hz": None,
+        "crossings": [],
+        "divergence_speed": None,
+        "reversal_speed": None,
+    }
+
+
+def test_flutter_sweep_flags_are_validated(capsys):
+    assert main(["flutter", str(DESIGNS / "binary.toml"), "--v-min", "90", "--v-max", "60"]) == 2
+    _, err = capsys.readouterr()
+    assert "sweep.v_min: got 90.0, expected less than v_max = 60.0" in err
+
+
+def test_flutter_table(capsys):
+    assert main(["flutter", str(DESIGNS / "literature.toml")]) == 0
+    out, _ = capsys.readouterr()
+    assert "flutter speed      74.81 m/s  at 5.621 Hz" in out
+    assert "divergence speed   169.91 m/s" in out
+    assert "reversal speed     137.04 m/s" in out
+    assert "1 (torsion)" in out and "onset" in out
+
+
+def test_bad_set_value_exits_2(capsys):
+    assert main(["flutter", str(DESIGNS / "literature.toml"), "--set", "wing.GJ=-5"]) == 2
+    _, err = capsys.readouterr()
+    assert err.count("\n") == 1
+    assert "literature.toml" in err and "wing.GJ: got -5.0, expected a positive number [N m^2]" in err
+
+
+def test_console_script_bad_design_has_no_traceback():
+    proc = subprocess.run(
+        [str(SCRIPT), "flutter", str(DATA / "invalid_hinge_ahead_of_elastic_axis.toml")],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    assert proc.stderr.strip().splitlines() == [
+        f"aselin: {DATA / 'invalid_hinge_ahead_of_elastic_axis.toml'}: control_surface.hinge: got 0.4, "
+        "expected a hinge aft of the elastic axis (wing.elastic_axis = 0.48)"
+    ]
+
+
+def test_console_script_json(tmp_path):
+    proc = subprocess.run(
+        [str(SCRIPT), "flutter", str(DESIGNS / "binary.toml"), "--json"], capture_output=True, text=True, check=True
+    )
+    out = json.loads(proc.stdout)
+    assert out["flutter_speed"] == pytest.approx(82.8545, abs=1e-4)
+    assert out["divergence_speed"] == pytest.approx(173.5711, abs=1e-4)
+
+
+EXPECTED_FIGURES = {
+    "fig_2_3_vg_low.png",
+    "fig_2_4_vg_medium.png",
+    "fig_2_5_vg_high.png",
+    "fig_B_0_4_binary_no_aero_damping.png",
+    "fig_B_0_5_binary_quasi_steady.png",
+    "fig_B_0_6_binary_unsteady.png",
+    "root_locus.png",
+    "real_part.png",
+}
+
+
+@pytest.fixture(scope="module")
+def report_dir(tmp_path_factory, literature):
+    out = tmp_path_factory.mktemp("report") / "baseline"
+    write_report(literature, out)
+    return out
+
+
+def test_report_contents(report_dir, literature):
+    files = {p.name for p in report_dir.iterdir()}
+    assert files == EXPECTED_FIGURES | {"index.html", "summary.json"}
+    for name in EXPECTED_FIGURES:
+        assert (report_dir / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    summary = json.loads((report_dir / "summary.json").read_text())
+    cases = summary["cases"]
+    assert cases["literature_low"]["flutter_speed"] == pytest.approx(37.4245, abs=1e-4)
+    assert cases["literature_high"]["flutter_speed"] == pytest.approx(82.2195, abs=1e-4)
+    assert cases["binary_unsteady"]["divergence_speed"] == pytest.approx(173.5711, abs=1e-4)
+    assert cases["design"]["reversal_speed"] == pytest.approx(137.044, abs=1e-3)
+    assert cases["binary_no_aero_damping"]["crossings"][1]["kind"] == "recovery"
+
+
+def test_report_html_is_offline_and_shows_every_figure(report_dir):
+    page = (report_dir / "index.html").read_text()
+    assert "http://" not in page and "https://" not in page
+    for name in EXPECTED_FIGURES:
+        assert f'src="{name}"' in page
+    assert "<table>" in page and "flutter speed [m/s]" in page
+
+
+def test_report_is_reproducible(report_dir, literature, tmp_path):
+    again = write_report(literature, tmp_path / "again")
+    assert (again / "summary.json").read_text() == (report_dir / "summary.json").read_text()
+
+
+def test_failed_report_leaves_the_previous_one(tmp_path, literature, monkeypatch):
+    out = write_report(literature, tmp_path / "rep")
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+
+    def broken(*_args, **_kwargs):
+        raise RuntimeError("plotting failed")
+
+    monkeypatch.setattr("aselin.report.plot_vf_vg", broken)
+    with pytest.raises(RuntimeError, match="plotting failed"):
+        write_report(literature, out)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]  # no temporary left behind
+
+
+def test_report_command(tmp_path, capsys):
+    assert main(["report", str(DESIGNS / "binary.toml"), "--out", str(tmp_path / "bin")]) == 0
+    _, err = capsys.readouterr()
+    assert "sweep: binary model" in err  # progress on the terminal
+    summary = json.loads((tmp_path / "bin" / "summary.json").read_text())
+    assert "literature_low" not in summary["cases"]  # no control surface to stiffen
+    assert summary["cases"]["design"]["flutter_speed"] == pytest.approx(82.8545, abs=1e-4)

@@ -1,0 +1,245 @@
+"""Flutter sweep against analytic limits, second methods and properties."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scipy.optimize import brentq
+
+from aselin import flutter_sweep, load_design, reversal_speed, wing_lti
+from aselin.models.aero import strip_coefficients
+from aselin.models.wing import wing_matrices
+
+from .conftest import DESIGNS
+
+
+def _analytic_binary_divergence(design):
+    # Wright & Cooper, binary model: V_div = sqrt(6 GJ / (rho c^2 s^2 e a_w)) (shared/DESIGN.md §1)
+    w, a = design.wing, design.aero
+    e = w.elastic_axis - 0.25
+    return math.sqrt(6 * w.GJ / (a.rho * w.chord**2 * w.semi_span**2 * e * a.lift_slope))
+
+
+def test_binary_divergence_is_analytic(binary):
+    result = flutter_sweep(binary)
+    assert result.divergence_speed == pytest.approx(_analytic_binary_divergence(binary), rel=1e-8)
+    assert result.divergence_speed == pytest.approx(173.571, abs=1e-3)
+
+
+@pytest.mark.parametrize("k_beta", [1e3, 1e4, 1e5])
+def test_divergence_is_the_static_eigenproblem(literature, k_beta):
+    # Second method: det(E + rho V^2 C) = 0 as a generalised eigenproblem in rho V^2.
+    design = literature.with_values({"control_surface.stiffness_per_span": k_beta})
+    wm = wing_matrices(design)
+    u = scipy.linalg.eigvals(wm.stiffness, -wm.aero_stiffness)
+    u = u[np.isfinite(u) & (np.abs(u.imag) < 1e-9 * np.abs(u)) & (u.real > 0)].real
+    expected = math.sqrt(u.min() / wm.rho)
+    assert flutter_sweep(design).divergence_speed == pytest.approx(expected, rel=1e-8)
+
+
+def _coalescence_speeds(design):
+    """Undamped binary model: frequencies coalesce where the quadratic in omega^2 of
+    det(K(V) - omega^2 M) = 0 has a double root; the discriminant's two zeros bound flutter."""
+    wm = wing_matrices(design)
+    M = wm.mass
+
+    def discriminant(v):
+        K = wm.stiffness_matrix(v)
+        a = np.linalg.det(M)
+        b = -(K[0, 0] * M[1, 1] + K[1, 1] * M[0, 0] - K[0, 1] * M[1, 0] - K[1, 0] * M[0, 1])
+        c = np.linalg.det(K)
+        return b * b - 4 * a * c
+
+    v = np.linspace(1.0, 170.0, 2000)
+    d = np.array([discriminant(x) for x in v])
+    idx = np.flatnonzero(np.sign(d[1:]) != np.sign(d[:-1]))
+    return [brentq(discriminant, v[i], v[i + 1], xtol=1e-12) for i in idx]
+
+
+def test_undamped_binary_flutter_is_the_coalescence(binary):
+    design = binary.with_values({"aero.aerodynamic_damping": False})
+    onset, recovery = _coalescence_speeds(design)
+    result = flutter_sweep(design)
+    kinds = [(c.kind, c.speed) for c in result.crossings]
+    assert [k for k, _ in kinds] == ["onset", "recovery"]
+    assert kinds[0][1] == pytest.approx(onset, rel=1e-6)
+    assert kinds[1][1] == pytest.approx(recovery, rel=1e-6)
+
+
+def test_very_stiff_hinge_tends_to_the_binary_model(literature, binary):
+    stiff = flutter_sweep(literature.with_values({"control_surface.stiffness_per_span": 1e9}))
+    ref = flutter_sweep(binary)
+    assert stiff.flutter_speed == pytest.approx(ref.flutter_speed, rel=1e-5)
+    assert stiff.flutter_frequency_hz == pytest.approx(ref.flutter_frequency_hz, rel=1e-5)
+    assert stiff.divergence_speed == pytest.approx(ref.divergence_speed, rel=1e-5)
+
+
+@pytest.mark.parametrize("name", ["literature", "binary"])
+def test_refining_the_grid_does_not_move_the_crossings(name):
+    coarse = flutter_sweep(load_design(DESIGNS / f"{name}.toml", {"sweep.n": 120}))
+    fine = flutter_sweep(load_design(DESIGNS / f"{name}.toml", {"sweep.n": 3001}))
+    assert len(coarse.crossings) == len(fine.crossings) >= 1
+    for a, b in zip(coarse.crossings, fine.crossings, strict=True):
+        assert (a.kind, a.mode) == (b.kind, b.mode)
+        assert a.speed == pytest.approx(b.speed, rel=1e-6)
+        assert a.frequency_hz == pytest.approx(b.frequency_hz, rel=1e-6)
+    assert coarse.divergence_speed == pytest.approx(fine.divergence_speed, rel=1e-6)
+
+
+@pytest.mark.parametrize("k_beta", [1e3, 1e4, 1e5])
+def test_crossings_are_neutral_roots_of_the_statespace(literature, k_beta):
+    """Second method: python-control's poles of the StateSpace at each located speed have a
+    root on the imaginary axis at the reported frequency, and stability changes across it."""
+    design = literature.with_values({"control_surface.stiffness_per_span": k_beta})
+    result = flutter_sweep(design)
+    assert result.crossings
+    for c in result.crossings:
+        poles = wing_lti(design, c.speed).poles()
+        nearest = poles[np.argmin(np.abs(poles - 2j * np.pi * c.frequency_hz))]
+        assert abs(nearest.real) < 1e-6 * abs(nearest)
+        assert abs(nearest.imag) / (2 * np.pi) == pytest.approx(c.frequency_hz, rel=1e-6)
+        below = wing_lti(design, c.speed * (1 - 1e-5)).poles()
+        above = wing_lti(design, c.speed * (1 + 1e-5)).poles()
+        near_below = below[np.argmin(np.abs(below - nearest))]
+        near_above = above[np.argmin(np.abs(above - nearest))]
+        if c.kind == "onset":
+            assert near_below.real < 0 < near_above.real
+        else:
+            assert near_above.real < 0 < near_below.real
+
+
+def test_literature_flutter_speeds(literature, binary):
+    """The numbers the report and the closing note give (regression against this model, which is
+    itself checked above against quadrature, analytic and second-method truth)."""
+    expected = {1e3: (37.4245, 3.7703, 0), 1e4: (74.8107, 5.6207, 1), 1e5: (82.2195, 5.5079, 1)}
+    for k_beta, (speed, freq, mode) in expected.items():
+        r = flutter_sweep(literature.with_values({"control_surface.stiffness_per_span": k_beta}))
+        assert r.flutter_speed == pytest.approx(speed, abs=1e-4)
+        assert r.flutter_frequency_hz == pytest.approx(freq, abs=1e-4)
+        assert r.flutter.mode == mode
+    r = flutter_sweep(binary)
+    assert (round(r.flutter_speed, 3), round(r.flutter_frequency_hz, 3)) == (82.855, 5.491)
+
+
+def test_low_stiffness_flutter_is_a_control_mode(literature):
+    r = flutter_sweep(literature.with_values({"control_surface.stiffness_per_span": 1e3}))
+    assert r.mode_labels[r.flutter.mode] == "control"
+    r = flutter_sweep(literature.with_values({"control_surface.stiffness_per_span": 1e5}))
+    assert r.mode_labels[r.flutter.mode] == "torsion"
+
+
+def _max_jump(design, n):
+    r = flutter_sweep(design.with_values({"sweep.n": n, "sweep.v_max": 170.0}))
+    return np.abs(np.diff(r.frequency_hz, axis=0)).max(), r
+
+
+@pytest.mark.parametrize("case", ["binary", "binary undamped", "literature low"])
+def test_tracked_frequencies_are_continuous_through_coalescence(binary, literature, case):
+    """A continuous tracked frequency has jumps between neighbouring speeds that vanish as the
+    grid is refined (like sqrt(step) where a frequency has a square-root point, such as a
+    coalescence); a mode swapped with another keeps a jump of the modes' separation."""
+    design = {
+        "binary": binary,
+        "binary undamped": binary.with_values({"aero.aerodynamic_damping": False}),
+        "literature low": literature.with_values({"control_surface.stiffness_per_span": 1e3}),
+    }[case]
+    coarse, _ = _max_jump(design, 1001)
+    fine, r = _max_jump(design, 16001)
+    assert fine < 0.6 * coarse
+    assert fine < 0.1 * np.diff(np.sort(r.frequency_hz[0])).min()
+
+
+def test_tracked_frequencies_cross_where_sorting_would_swap_them(literature):
+    # With low control stiffness the torsion branch falls through the control branch: their
+    # frequency order changes along the sweep, which sorting by frequency could never show.
+    r = flutter_sweep(literature.with_values({"control_surface.stiffness_per_span": 1e3, "sweep.v_max": 140.0}))
+    torsion, control = r.mode_labels.index("torsion"), r.mode_labels.index("control")
+    above = r.frequency_hz[:, torsion] > r.frequency_hz[:, control]
+    assert above[0] and not above[-1]
+
+
+def test_reversal_speed_closed_form(literature):
+    # Hand solution of the static equations with beta held: lift per beta vanishes when
+    # rho V^2 c^2 s^2 (a_c b_w / 6 - a_w b_c / 8) = a_c GJ  (bending carries no steady lift).
+    w, a = literature.wing, literature.aero
+    k = strip_coefficients(a.lift_slope, w.elastic_axis, literature.control_surface.hinge)
+    v2 = k.a_c * w.GJ / (a.rho * w.chord**2 * w.semi_span**2 * (k.a_c * k.b_w / 6 - k.a_w * k.b_c / 8))
+    assert reversal_speed(literature) == pytest.approx(math.sqrt(v2), rel=1e-10)
+    assert reversal_speed(literature.without_control_surface()) is None
+
+
+def test_reversal_lift_really_vanishes(literature):
+    # At the reversal speed the statically deformed wing's lift due to beta is zero.
+    v = reversal_speed(literature)
+    wm = wing_matrices(literature)
+    K = wm.stiffness_matrix(v)
+    q_w = np.linalg.solve(K[:2, :2], -K[:2, 2])  # per unit beta
+    lift = wm.lift @ np.append(q_w, 1.0)
+    assert abs(lift) < 1e-9 * abs(wm.lift[2])
+
+
+def test_json_contract(literature):
+    out = flutter_sweep(literature).to_json()
+    assert set(out) == {"flutter_speed", "flutter_frequency_hz", "crossings", "divergence_speed", "reversal_speed"}
+    assert all(set(c) == {"speed", "frequency_hz", "mode", "kind"} for c in out["crossings"])
+    assert out["crossings"][0]["kind"] == "onset"
+
+
+def test_no_flutter_in_range_gives_none(binary):
+    r = flutter_sweep(binary.with_values({"sweep.v_max": 50.0}))
+    assert r.flutter_speed is None and r.flutter_frequency_hz is None
+    assert r.divergence_speed is None
+    assert np.all(r.damping[1:] > 0)
+
+
+def test_bad_speed_grid_is_rejected(literature):
+    with pytest.raises(ValueError, match="strictly increasing"):
+        flutter_sweep(literature, speeds=[0.0, 10.0, 5.0])
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    k_beta=st.floats(3e2, 1e6),
+    hinge=st.floats(0.6, 0.9),
+    elastic_axis=st.floats(0.3, 0.55),
+    GJ=st.floats(5e5, 5e6),
+    mthetadot=st.floats(-2.0, 0.0),
+)
+def test_crossings_account_for_every_change_of_stability(literature, k_beta, hinge, elastic_axis, GJ, mthetadot):
+    """Property: on an independent grid, the number of unstable oscillatory roots that
+    python-control finds equals the number at the lowest speed plus the onsets minus the
+    recoveries reported below that speed. Checked up to the first speed with an unstable real
+    root (divergence, or an unstable pair turned real), past which pairs are not conserved."""
+    design = literature.with_values(
+        {
+            "control_surface.stiffness_per_span": k_beta,
+            "control_surface.hinge": hinge,
+            "wing.elastic_axis": elastic_axis,
+            "wing.GJ": GJ,
+            "aero.Mthetadot": mthetadot,
+            "sweep.v_min": 1.0,
+            "sweep.n": 150,
+        }
+    )
+    r = flutter_sweep(design)
+
+    def unstable(v):
+        p = wing_lti(design, v).poles()
+        grows = p.real > 1e-10 * np.abs(p)
+        return int(np.count_nonzero((p.imag > 0) & grows)), bool(np.any((p.imag == 0) & grows))
+
+    start, _ = unstable(design.sweep.v_min)
+    events = np.array([c.speed for c in r.crossings])
+    for v in np.linspace(1.0, design.sweep.v_max, 41)[1:]:
+        if events.size and np.min(np.abs(events - v)) < 1e-6 * v:
+            continue
+        count, real_unstable = unstable(v)
+        if real_unstable:
+            break
+        expected = start + sum((1 if c.kind == "onset" else -1) for c in r.crossings if c.speed < v)
+        assert count == expected, f"at {v:.3f} m/s"
