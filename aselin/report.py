@@ -41,6 +41,12 @@ class _Case:
     result: FlutterResult
 
 
+def _stiffness(value: float) -> str:
+    """1e+05 -> '1e5': how engineers write the literature stiffnesses."""
+    mantissa, exponent = f"{value:.0e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
 def _speed(value: float | None) -> str:
     return "—" if value is None else f"{value:.2f}"
 
@@ -146,12 +152,13 @@ def _literature_section(design: Design, out: Path, progress: Callable[[str], Non
             variant = design.with_values({"control_surface.stiffness_per_span": k})
             add(
                 f"literature_{level}",
-                f"literature model, {level} control stiffness k_β = {k:g} N m/rad/m",
+                f"literature model, {level} control stiffness k_β = {_stiffness(k)} N m/rad/m",
                 variant,
                 f"fig_2_{number}_vg_{level}.png",
                 f"Seed figure 2.{number}: frequency (top) and damping ratio (bottom) against airspeed with "
-                f"{level} control stiffness (k_β = {k:g} N m/rad per metre of span). Read the flutter speed "
-                "where a damping curve crosses zero from above.",
+                f"{level} control stiffness (k_β = {_stiffness(k)} N m/rad per metre of span). Read the flutter "
+                "speed where a damping curve crosses zero from above; dotted stretches are real roots "
+                "(overdamped, or divergent past the divergence speed).",
             )
     binary = design.without_control_surface()
     variants = (

@@ -49,10 +49,25 @@ def _mark_instabilities(result: FlutterResult, ax: Axes, values: np.ndarray | No
 
 
 def plot_vg(result: FlutterResult, ax: Axes | None = None) -> tuple[Figure, Axes]:
-    """Damping ratio of each tracked mode against airspeed."""
+    """Damping ratio of each tracked mode against airspeed.
+
+    Where a mode's root is real (overdamped, or divergent) its damping ratio is +-1; those
+    stretches are drawn dotted and the axis is scaled to the oscillatory ones, which carry
+    the flutter information.
+    """
     fig, ax = axes_or_new(ax)
+    zeta = result.damping
+    oscillatory = result.modes.imag != 0
     for p in range(result.n_modes):
-        ax.plot(result.speed, result.damping[:, p], color=mode_color(p), label=_mode_name(result, p))
+        color = mode_color(p)
+        ax.plot(result.speed, np.where(oscillatory[:, p], zeta[:, p], np.nan), color=color, label=_mode_name(result, p))
+        if not oscillatory[:, p].all():
+            ax.plot(result.speed, np.where(oscillatory[:, p], np.nan, zeta[:, p]), color=color, ls=":", lw=1.0)
+    shown = zeta[oscillatory]
+    if shown.size:
+        low, high = min(shown.min(), 0.0), max(shown.max(), 0.0)
+        pad = max(0.08 * (high - low), 0.01)
+        ax.set_ylim(max(low - pad, -1.05), min(high + pad, 1.05))
     ax.axhline(0.0, color="0.3", lw=0.8)
     _mark_instabilities(result, ax)
     finish(ax, SPEED_LABEL, "damping ratio ζ [–]", f"V-g: {result.title}" if result.title else None)
@@ -92,8 +107,11 @@ def plot_real_part(result: FlutterResult, ax: Axes | None = None) -> tuple[Figur
     # Real roots that are conjugate partners of no physical mode (after a pair splits).
     partners = result.eigenvalues[:, result.n_modes :]
     real_partner = np.where(partners.imag == 0, partners.real, np.nan)
-    if np.isfinite(real_partner).any():
-        ax.plot(result.speed, real_partner, color="0.5", lw=1.0, ls="-.", label="real roots (split pairs)")
+    label = "real roots of split pairs"
+    for column in real_partner.T:
+        if np.isfinite(column).any():
+            ax.plot(result.speed, column, color="0.5", lw=1.0, ls="-.", label=label)
+            label = None
     ax.axhline(0.0, color="0.3", lw=0.8)
     _mark_instabilities(result, ax)
     finish(ax, SPEED_LABEL, "Re λ [1/s]", f"Real part of the poles: {result.title}" if result.title else None)
