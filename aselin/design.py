@@ -24,6 +24,10 @@ __all__ = [
     "ControlSurface",
     "Design",
     "DesignError",
+    "Ema",
+    "EmaGains",
+    "EmaTargets",
+    "Sha",
     "Sweep",
     "Wing",
     "load_design",
@@ -83,6 +87,13 @@ def nonpositive(value: float) -> str | None:
 
 def chord_fraction(value: float) -> str | None:
     return None if 0 < value < 1 else "a fraction of the chord strictly between 0 and 1"
+
+
+def one_of(*choices: str) -> Callable[[str], str | None]:
+    def check(value: str) -> str | None:
+        return None if value in choices else "one of " + ", ".join(f"'{c}'" for c in choices)
+
+    return check
 
 
 def at_least(minimum: int) -> Callable[[int], str | None]:
@@ -187,18 +198,101 @@ class Sweep(_Section):
             raise DesignError("v_min", f"got {self.v_min}, expected less than v_max = {self.v_max} [m/s]")
 
 
+@dataclass(frozen=True)
+class EmaTargets(_Section):
+    """What the loop design must achieve (shared/DESIGN.md §6)."""
+
+    speed_bandwidth_hz: float = _spec("Hz", "closed-loop -3 dB bandwidth of the speed loop", positive)
+    position_bandwidth_hz: float = _spec("Hz", "closed-loop -3 dB bandwidth of the position loop", positive)
+    phase_margin_deg: float = _spec("deg", "phase-margin floor of both loops", positive)
+    max_sensitivity: float = _spec(
+        "-", "peak of |1/(1+L)| allowed for the speed loop at any frequency, the first mechanical mode included",
+        positive,
+    )
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not self.phase_margin_deg < 90.0:
+            raise DesignError("phase_margin_deg", f"got {self.phase_margin_deg}, expected less than 90 [deg]")
+        if not self.max_sensitivity > 1.0:
+            raise DesignError("max_sensitivity", f"got {self.max_sensitivity}, expected a peak above 1")
+        if not self.position_bandwidth_hz < self.speed_bandwidth_hz:
+            raise DesignError(
+                "position_bandwidth_hz",
+                f"got {self.position_bandwidth_hz}, expected below speed_bandwidth_hz = {self.speed_bandwidth_hz} "
+                "(the position loop wraps the speed loop) [Hz]",
+            )
+
+
+@dataclass(frozen=True)
+class EmaGains(_Section):
+    """Loop gains given directly instead of designed."""
+
+    speed_kp: float = _spec("A s/rad", "speed-loop proportional gain: current command per motor speed error", positive)
+    speed_ki: float = _spec("A/rad", "speed-loop integral gain", positive)
+    position_kp: float = _spec("1/s", "position-loop gain: output speed command per output position error", positive)
+
+
+@dataclass(frozen=True)
+class Ema(_Section):
+    """Electro-mechanical actuator: PMSM, reduction, transmission, current/speed/position loops."""
+
+    torque_constant: float = _spec("N m/A", "PMSM torque constant K_t (also its back-EMF constant)", positive)
+    rotor_inertia: float = _spec("kg m^2", "rotor inertia J_m", positive)
+    viscous_loss: float = _spec("N m s/rad", "viscous loss at the motor shaft b_m", nonnegative)
+    winding_resistance: float = _spec("ohm", "phase winding resistance (back-EMF short-circuit damping)", positive)
+    reduction: float = _spec("-", "reduction ratio N, motor radians per output radian", positive)
+    transmission_stiffness: float = _spec("N m/rad", "stiffness k_t of the drive train at the output", positive)
+    transmission_damping: float = _spec("N m s/rad", "damping c_t across the drive train at the output", positive)
+    current_loop: str = _spec("-", "'ideal', or 'first-order' of bandwidth current_bandwidth_hz", one_of("ideal", "first-order"))
+    current_limit: float = _spec("A", "current (torque) limit, for the nonlinear simulation", positive)
+    speed_limit: float = _spec("rad/s", "motor speed limit, for the nonlinear simulation", positive)
+    current_bandwidth_hz: float | None = _spec("Hz", "bandwidth of the first-order current loop", positive, default=None)
+    targets: EmaTargets | None = _spec("-", "[ema.targets]: design the gains for these", default=None)
+    gains: EmaGains | None = _spec("-", "[ema.gains]: use these gains", default=None)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.current_loop == "first-order" and self.current_bandwidth_hz is None:
+            raise DesignError("current_bandwidth_hz", "missing, expected a positive number [Hz] (first-order current loop)")
+        if (self.targets is None) == (self.gains is None):
+            raise DesignError(
+                "targets", "expected exactly one of [ema.targets] (design the gains) and [ema.gains] (given gains)"
+            )
+
+
+@dataclass(frozen=True)
+class Sha(_Section):
+    """Servo-hydraulic actuator: servo valve, linearised actuator, position loop, horn arm."""
+
+    valve_frequency_hz: float = _spec("Hz", "servo-valve natural frequency", positive)
+    valve_damping: float = _spec("-", "servo-valve damping ratio", positive)
+    flow_gain: float = _spec("m^3/s", "valve flow gain K_q: flow per unit (full-stroke) spool opening", positive)
+    pressure_flow_coefficient: float = _spec("m^3/(s Pa)", "valve pressure-flow coefficient K_c", nonnegative)
+    leakage: float = _spec("m^3/(s Pa)", "piston leakage coefficient C_l", nonnegative)
+    bulk_modulus: float = _spec("Pa", "oil bulk modulus beta_e", positive)
+    trapped_volume: float = _spec("m^3", "total trapped oil volume V of both chambers", positive)
+    piston_area: float = _spec("m^2", "piston area A", positive)
+    horn_arm: float = _spec("m", "horn arm r from piston force to hinge torque", positive)
+    piston_mass: float = _spec("kg", "piston and rod mass M_a", positive)
+    position_kp: float = _spec("1/rad", "position-loop gain: spool opening per rad of output error", positive)
+
+
 # Section name -> (dataclass, required). The order is the order of the file and the README.
 SECTIONS: dict[str, tuple[type, bool]] = {
     "wing": (Wing, True),
     "aero": (Aero, True),
     "control_surface": (ControlSurface, False),
     "sweep": (Sweep, True),
+    "ema": (Ema, False),
+    "sha": (Sha, False),
 }
 
 
 @dataclass(frozen=True)
 class Design:
-    """A validated design: the wing, its aerodynamics, its control surface and the sweep.
+    """A validated design: the wing, its aerodynamics, its control surface, the sweep, and
+    the actuators that may drive the surface.
 
     ``control_surface`` is ``None`` for the binary bending–torsion model.
     """
@@ -207,11 +301,16 @@ class Design:
     aero: Aero
     sweep: Sweep
     control_surface: ControlSurface | None = None
+    ema: Ema | None = None
+    sha: Sha | None = None
     name: str = "design"
     source: str | None = None
 
     def __post_init__(self) -> None:
         cs = self.control_surface
+        for actuator in ("ema", "sha"):
+            if cs is None and getattr(self, actuator) is not None:
+                raise DesignError(actuator, "expected a [control_surface] too: the surface is the actuator's load")
         if cs is None:
             return
         if self.aero.Mbetadot is None:
@@ -229,20 +328,23 @@ class Design:
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """The design as the nested tables of a design file (absent sections left out)."""
-        out: dict[str, dict[str, Any]] = {}
-        for section in SECTIONS:
-            value = getattr(self, section)
-            if value is not None:
-                out[section] = {k: v for k, v in dataclasses.asdict(value).items() if v is not None}
-        return out
+
+        def strip(table: dict[str, Any]) -> dict[str, Any]:
+            return {k: strip(v) if isinstance(v, dict) else v for k, v in table.items() if v is not None}
+
+        return {
+            section: strip(dataclasses.asdict(getattr(self, section)))
+            for section in SECTIONS
+            if getattr(self, section) is not None
+        }
 
     def with_values(self, overrides: Mapping[str, object]) -> Design:
         """A new design with dotted-key overrides applied and validated like a file."""
         return _build(self.to_dict(), overrides, name=self.name, source=self.source)
 
     def without_control_surface(self) -> Design:
-        """The binary bending–torsion model of the same wing."""
-        return dataclasses.replace(self, control_surface=None)
+        """The binary bending–torsion model of the same wing (no surface, so no actuators)."""
+        return dataclasses.replace(self, control_surface=None, ema=None, sha=None)
 
 
 # --- loading --------------------------------------------------------------------------
@@ -267,6 +369,12 @@ def _coerce(annotation: Any, value: object) -> tuple[bool, object, str]:
     return False, value, name
 
 
+def _section_type(annotation: Any) -> type | None:
+    """The section dataclass a field holds as a sub-table (``[ema.targets]``), if any."""
+    options = typing.get_args(annotation) if isinstance(annotation, types.UnionType) else (annotation,)
+    return next((o for o in options if dataclasses.is_dataclass(o)), None)
+
+
 def _build_section(cls: type, table: object) -> Any:
     if not isinstance(table, dict):
         raise DesignError(None, f"got {_describe(table)}, expected a table")
@@ -279,11 +387,19 @@ def _build_section(cls: type, table: object) -> Any:
             raise DesignError(key, f"unknown key{hint}, expected one of {', '.join(fields)}")
     kwargs: dict[str, Any] = {}
     for name, f in fields.items():
+        sub = _section_type(types_[name])
         if name not in table:
             if f.default is dataclasses.MISSING:
-                expected = _coerce(types_[name], None)[2]
+                expected = "a table" if sub else _coerce(types_[name], None)[2]
                 unit = f.metadata.get("unit")
-                raise DesignError(name, f"missing, expected {expected} [{unit}] ({f.metadata.get('doc')})")
+                unit_text = f" [{unit}]" if unit and unit != "-" else ""
+                raise DesignError(name, f"missing, expected {expected}{unit_text} ({f.metadata.get('doc')})")
+            continue
+        if sub is not None:
+            try:
+                kwargs[name] = _build_section(sub, table[name])
+            except DesignError as err:
+                raise err.within(name) from None
             continue
         ok, value, expected = _coerce(types_[name], table[name])
         if not ok:
@@ -293,14 +409,19 @@ def _build_section(cls: type, table: object) -> Any:
 
 
 def _set_dotted(tables: dict[str, Any], key: str, value: object) -> None:
-    section, _, name = key.partition(".")
+    section, *path = key.split(".")
     if section not in SECTIONS:
         close = difflib.get_close_matches(section, SECTIONS, n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
         raise DesignError(key, f"unknown section '{section}'{hint}, expected one of {', '.join(SECTIONS)}")
-    if not name or "." in name:
-        raise DesignError(key, "expected a key path of the form section.key")
-    tables.setdefault(section, {})[name] = value
+    if not path or not all(path):
+        raise DesignError(key, "expected a key path of the form section.key (or section.table.key)")
+    table = tables.setdefault(section, {})
+    for part in path[:-1]:
+        table = table.setdefault(part, {})
+        if not isinstance(table, dict):
+            raise DesignError(key, f"'{part}' is a value, not a table")
+    table[path[-1]] = value
 
 
 def _build(

@@ -1,0 +1,223 @@
+"""Stand-alone actuator analyses: dynamic stiffness, loop responses, root loci, step responses.
+
+All on python-control models built by :mod:`aselin.models.actuator` and
+:mod:`aselin.analysis.loops`; results are frozen dataclasses, drawn by
+:mod:`aselin.plots.actuators`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal
+
+import control
+import numpy as np
+from numpy.typing import ArrayLike
+
+from aselin.analysis.loops import design_loops, loop_models, surface_inertia
+from aselin.design import Design
+from aselin.models.actuator import actuator_lti, attach_inertia
+from aselin.models.ema import ema_drive, rigid_variant
+from aselin.models.sha import piston_inertia, sha_drive
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+__all__ = [
+    "FREQUENCY_HZ",
+    "LoopResponse",
+    "RootLocus",
+    "StepResponse",
+    "StiffnessResult",
+    "dynamic_stiffness",
+    "loaded_actuator",
+    "loop_responses",
+    "loop_root_loci",
+    "step_responses",
+]
+
+FREQUENCY_HZ = np.logspace(-2, 3, 501)  # default grid of the stiffness and Bode plots [Hz]
+Kind = Literal["ema", "sha"]
+
+
+def _grid(frequency_hz: ArrayLike | None) -> np.ndarray:
+    f = FREQUENCY_HZ if frequency_hz is None else np.asarray(frequency_hz, dtype=float)
+    if f.ndim != 1 or f.size == 0 or np.any(f <= 0) or not np.all(np.isfinite(f)):
+        raise ValueError("frequency_hz: expected a 1-D array of positive frequencies [Hz]")
+    return f
+
+
+@dataclass(frozen=True)
+class StiffnessResult:
+    """Dynamic stiffness S(jw) = T_ext/beta_act (beta_cmd = 0) of each actuator of a design."""
+
+    frequency_hz: np.ndarray  # (n,) [Hz]
+    labels: tuple[str, ...]  # curve names, e.g. ("ema", "sha") or ("ema", "ema without mechanical mode")
+    stiffness: np.ndarray  # (len(labels), n) complex S(jw) [N m/rad]
+
+    def curve(self, label: str) -> np.ndarray:
+        return self.stiffness[self.labels.index(label)]
+
+    def magnitude(self, label: str) -> np.ndarray:
+        """|S| [N m/rad]"""
+        return np.abs(self.curve(label))
+
+    def phase_deg(self, label: str) -> np.ndarray:
+        """arg S [deg]; positive is a damper-like lead, negative a lag that feeds energy in."""
+        return np.degrees(np.angle(self.curve(label)))
+
+    def to_json(self) -> dict[str, object]:
+        """The JSON contract of ``aselin stiffness --json``."""
+        out: dict[str, object] = {"frequency_hz": self.frequency_hz.tolist()}
+        for label in self.labels:
+            out[label] = {"magnitude": self.magnitude(label).tolist(), "phase_deg": self.phase_deg(label).tolist()}
+        return out
+
+    def plot(self, axes=None):
+        from aselin.plots.actuators import plot_stiffness
+
+        return plot_stiffness(self, axes=axes)
+
+
+def stiffness_of(sys: control.StateSpace, frequency_hz: np.ndarray) -> np.ndarray:
+    """S(jw) = 1 / (beta_act/T_ext)(jw) of a stand-alone actuator model."""
+    compliance = control.frequency_response(sys[0, 1], 2 * np.pi * frequency_hz).complex
+    return 1.0 / np.asarray(compliance).ravel()
+
+
+def dynamic_stiffness(
+    design: Design,
+    actuators: tuple[Kind, ...] = ("ema", "sha"),
+    frequency_hz: ArrayLike | None = None,
+    *,
+    with_rigid_ema: bool = False,
+) -> StiffnessResult:
+    """S(jw) of the design's actuators over ``frequency_hz`` (default 0.01 Hz to 1 kHz).
+
+    ``with_rigid_ema`` adds the EMA without its first mechanical mode (seed fig. 3.19).
+    """
+    f = _grid(frequency_hz)
+    labels, curves = [], []
+    for kind in actuators:
+        labels.append(kind)
+        curves.append(stiffness_of(actuator_lti(design, kind), f))
+        if kind == "ema" and with_rigid_ema:
+            labels.append("ema without mechanical mode")
+            curves.append(stiffness_of(actuator_lti(design, "ema", rigid=True), f))
+    return StiffnessResult(frequency_hz=f, labels=tuple(labels), stiffness=np.array(curves))
+
+
+def loaded_actuator(design: Design, kind: Kind, *, rigid: bool = False) -> control.StateSpace:
+    """The actuator driving the surface inertia on the bench (no aerodynamics):
+    inputs ``beta_cmd`` [rad], ``T_ext`` [N m]; output ``beta_act`` [rad]."""
+    load = surface_inertia(design)
+    if kind == "ema":
+        ema = rigid_variant(design.ema) if rigid else design.ema
+        drive = ema_drive(ema, design_loops(design).gains)
+        return attach_inertia(drive, load, ["beta_cmd", "T_ext"], ["beta_act"], "ema_loaded")
+    drive = sha_drive(design.sha)
+    return attach_inertia(drive, load + piston_inertia(design.sha), ["beta_cmd", "T_ext"], ["beta_act"], "sha_loaded")
+
+
+@dataclass(frozen=True)
+class StepResponse:
+    """Output rotation of loaded actuators after a unit step of one input."""
+
+    t: np.ndarray  # (n,) [s]
+    labels: tuple[str, ...]
+    beta: np.ndarray  # (len(labels), n) [rad] per unit input (rad, or N m)
+    input_name: str  # "beta_cmd" [rad] or "T_ext" [N m]
+
+    def plot(self, ax: Axes | None = None):
+        from aselin.plots.actuators import plot_step
+
+        return plot_step(self, ax=ax)
+
+
+def step_responses(
+    design: Design, input_name: Literal["beta_cmd", "T_ext"], t_end: float = 0.6, *, rigid_ema: bool = False,
+    actuators: tuple[Kind, ...] = ("ema",), n: int = 3001,
+) -> StepResponse:
+    """Unit-step responses of beta_act to ``beta_cmd`` (1 rad) or ``T_ext`` (1 N m)."""
+    t = np.linspace(0.0, t_end, n)
+    labels, curves = [], []
+    cases = [(k, False) for k in actuators] + ([("ema", True)] if rigid_ema else [])
+    for kind, rigid in cases:
+        sys = loaded_actuator(design, kind, rigid=rigid)
+        column = sys.input_labels.index(input_name)
+        response = control.step_response(sys[0, column], t)
+        labels.append(f"{kind} without mechanical mode" if rigid else kind)
+        curves.append(np.asarray(response.outputs).ravel())
+    return StepResponse(t=t, labels=tuple(labels), beta=np.array(curves), input_name=input_name)
+
+
+@dataclass(frozen=True)
+class LoopResponse:
+    """Open- and closed-loop frequency responses of the EMA's speed and position loops."""
+
+    frequency_hz: np.ndarray  # (n,) [Hz]
+    speed_open: np.ndarray  # L_s(jw), complex [-]
+    speed_closed: np.ndarray  # T_s(jw)
+    position_open: np.ndarray  # L_p(jw)
+    position_closed: np.ndarray  # T_p(jw)
+    speed_phase_margin_deg: float
+    position_phase_margin_deg: float
+
+    def plot(self, loop: Literal["speed", "position"] = "speed"):
+        from aselin.plots.actuators import plot_loop_bode
+
+        return plot_loop_bode(self, loop)
+
+
+def loop_responses(design: Design, frequency_hz: ArrayLike | None = None) -> LoopResponse:
+    f = _grid(frequency_hz)
+    loops = design_loops(design)
+    models = loop_models(design.ema, loops.gains, surface_inertia(design))
+    w = 2 * np.pi * f
+
+    def fr(sys: control.StateSpace) -> np.ndarray:
+        return np.asarray(control.frequency_response(sys, w).complex).ravel()
+
+    return LoopResponse(
+        frequency_hz=f,
+        speed_open=fr(models.speed_open),
+        speed_closed=fr(models.speed_closed),
+        position_open=fr(models.position_open),
+        position_closed=fr(models.position_closed),
+        speed_phase_margin_deg=loops.achieved.speed_phase_margin_deg,
+        position_phase_margin_deg=loops.achieved.position_phase_margin_deg,
+    )
+
+
+@dataclass(frozen=True)
+class RootLocus:
+    """Closed-loop poles of k L(s) as the loop gain multiplier k varies; k = 1 is the design."""
+
+    name: str  # "speed" or "position"
+    gains: np.ndarray  # (m,) multipliers of the designed gain(s) [-]
+    loci: np.ndarray  # (m, n_poles) complex [1/s]
+    open_poles: np.ndarray  # complex [1/s]
+    zeros: np.ndarray  # complex [1/s]
+    design_poles: np.ndarray  # closed-loop poles at k = 1
+
+    def plot(self, ax: Axes | None = None, *, xlim=None, ylim=None):
+        from aselin.plots.actuators import plot_root_locus
+
+        return plot_root_locus(self, ax=ax, xlim=xlim, ylim=ylim)
+
+
+def _root_locus(name: str, open_loop: control.StateSpace) -> RootLocus:
+    """Closed-loop poles eig(A - k B C / (1 + k D)) for a SISO loop, batched over k."""
+    a, b, c, d = open_loop.A, open_loop.B, open_loop.C, float(open_loop.D[0, 0])
+    gains = np.concatenate([[0.0], np.logspace(-3, 1.5, 600)])
+    closed = a[None] - (gains / (1.0 + gains * d))[:, None, None] * (b @ c)[None]
+    loci = np.sort_complex(np.linalg.eigvals(closed))
+    design = control.feedback(open_loop, 1).poles()
+    return RootLocus(name, gains, loci, open_loop.poles(), open_loop.zeros(), design)
+
+
+def loop_root_loci(design: Design) -> tuple[RootLocus, RootLocus]:
+    """Root loci of the speed loop (PI shape fixed, both gains scaled) and of the position loop."""
+    loops = design_loops(design)
+    models = loop_models(design.ema, loops.gains, surface_inertia(design))
+    return _root_locus("speed", models.speed_open), _root_locus("position", models.position_open)

@@ -1,0 +1,407 @@
+"""Design of the EMA's speed and position loops with CasADi, verified with python-control.
+
+The loaded actuator (shared/DESIGN.md §6): the EMA driving the control-surface inertia on
+the bench. Its plant G(jw) from the current command to the motor speed and to the output
+position is C (jwI - A)^-1 B, written once on an array namespace so that the same
+expressions run on NumPy floats (verification, finite differences) and on CasADi symbols
+(the NLP): complex numbers are (re, im) pairs and the resolvent is a real block solve, so
+CasADi needs neither complex numbers nor symbolic eigenvalues.
+
+NLP, in the logarithms of the gains and of two crossover frequencies:
+  |T_s(j w_bs)|^2 = 1/2,  |T_p(j w_bp)|^2 = 1/2                 closed-loop bandwidths
+  |L(j w_c)|^2 = 1,  Re L(j w_c) >= -cos(PM)                    phase-margin floor, each loop
+  |1 + L(j w_k)|^2 >= 1/Ms^2 on a frequency grid                 sensitivity peak, each loop,
+                                                                  first mechanical mode included
+  maximise the speed-loop integral gain (stiffness against slow hinge moments).
+Every achieved figure is then measured independently on python-control models.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import control
+import numpy as np
+import scipy.linalg
+
+from aselin.design import Design, DesignError, Ema, EmaGains, EmaTargets
+from aselin.models.actuator import attach_inertia
+from aselin.models.ema import ema_drive, ema_mechanics, speed_controller
+from aselin.models.wing import wing_matrices
+
+__all__ = ["LoopDesign", "LoopFigures", "design_loops", "ema_gains", "loop_models", "surface_inertia"]
+
+GRID = np.logspace(-1, 4, 300)  # [rad/s] where the sensitivity peak is enforced and measured
+
+
+def surface_inertia(design: Design) -> float:
+    """A_beta_beta [kg m^2]: the control surface about its hinge, the actuator's bench load."""
+    if design.control_surface is None:
+        raise DesignError("control_surface", "missing, expected a table: the actuator's load is the surface")
+    return float(wing_matrices(design).mass[2, 2])
+
+
+# --- the equations, once, on floats or CasADi symbols ---------------------------------
+
+
+@dataclass(frozen=True)
+class Cx:
+    """A complex number as a (re, im) pair of floats, arrays or CasADi expressions."""
+
+    re: Any
+    im: Any
+
+    def __add__(self, other: Cx | float) -> Cx:
+        other = _cx(other)
+        return Cx(self.re + other.re, self.im + other.im)
+
+    __radd__ = __add__
+
+    def __mul__(self, other: Cx | float) -> Cx:
+        other = _cx(other)
+        return Cx(self.re * other.re - self.im * other.im, self.re * other.im + self.im * other.re)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, other: Cx) -> Cx:
+        den = other.abs2()
+        return Cx((self.re * other.re + self.im * other.im) / den, (self.im * other.re - self.re * other.im) / den)
+
+    def abs2(self) -> Any:
+        return self.re * self.re + self.im * self.im
+
+
+def _cx(value: Cx | float) -> Cx:
+    return value if isinstance(value, Cx) else Cx(value, 0.0)
+
+
+class _NumPy:
+    solve = staticmethod(np.linalg.solve)
+    block = staticmethod(np.block)
+
+
+class _CasADi:
+    solve = staticmethod(ca.solve)
+
+    @staticmethod
+    def block(rows: list[list[Any]]) -> Any:
+        return ca.blockcat(rows)
+
+
+def plant_response(plant: control.StateSpace, w: Any, xp: Any = _NumPy) -> tuple[Cx, Cx]:
+    """(omega_m / i_cmd, beta_act / i_cmd) at s = jw, by the real block solve of (jwI - A) X = B."""
+    a, b, c = plant.A, plant.B, plant.C
+    n = a.shape[0]
+    eye = np.eye(n)
+    m = xp.block([[-a, -w * eye], [w * eye, -a]])
+    x = xp.solve(m, np.vstack([b, np.zeros_like(b)]))
+    re, im = c @ x[:n, :], c @ x[n:, :]
+    return Cx(re[0, 0], im[0, 0]), Cx(re[1, 0], im[1, 0])
+
+
+@dataclass(frozen=True)
+class Loops:
+    """The two open loops and closed loops at one frequency."""
+
+    speed_open: Cx
+    speed_closed: Cx
+    position_open: Cx
+    position_closed: Cx
+
+
+def loops_at(plant: control.StateSpace, n: float, kp: Any, ki: Any, kpp: Any, w: Any, xp: Any = _NumPy) -> Loops:
+    """L_s = C_s G_w, T_s = L_s/(1+L_s); L_p = N Kpp G_b C_s/(1 + C_s G_w), T_p = L_p/(1+L_p)."""
+    g_w, g_b = plant_response(plant, w, xp)
+    c_s = Cx(kp, -ki / w)  # Kp + Ki/(jw)
+    l_s = c_s * g_w
+    t_s = l_s / (1.0 + l_s)
+    l_p = (n * kpp) * (g_b * c_s) / (1.0 + l_s)
+    t_p = l_p / (1.0 + l_p)
+    return Loops(l_s, t_s, l_p, t_p)
+
+
+# --- results ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class LoopFigures:
+    """What a loop design achieves."""
+
+    speed_bandwidth_hz: float  # [Hz], -3 dB of the speed closed loop
+    position_bandwidth_hz: float  # [Hz], -3 dB of the position closed loop
+    speed_phase_margin_deg: float  # [deg]
+    position_phase_margin_deg: float  # [deg]
+    closed_loop_min_damping: float  # [-], least damped pole of the loaded actuator
+    speed_max_sensitivity: float  # [-], peak |1/(1+L_s)|
+
+    def to_json(self) -> dict[str, float]:
+        return {
+            "speed_bandwidth_hz": self.speed_bandwidth_hz,
+            "position_bandwidth_hz": self.position_bandwidth_hz,
+            "speed_phase_margin_deg": self.speed_phase_margin_deg,
+            "position_phase_margin_deg": self.position_phase_margin_deg,
+            "closed_loop_min_damping": self.closed_loop_min_damping,
+        }
+
+
+@dataclass(frozen=True)
+class LoopDesign:
+    """Gains, the targets they were designed for, and the figures python-control measures."""
+
+    gains: EmaGains
+    targets: EmaTargets | None  # None when the design file gives the gains
+    achieved: LoopFigures  # measured on python-control models
+    predicted: LoopFigures | None  # as the NLP saw them (None without design)
+    solver_status: str  # IPOPT's return status, or "given" for gains from the design file
+    iterations: int
+
+    def to_json(self) -> dict[str, object]:
+        """The JSON contract of ``aselin loops --json``."""
+        targets = None
+        if self.targets is not None:
+            t = self.targets
+            targets = {
+                "speed_bandwidth_hz": t.speed_bandwidth_hz,
+                "position_bandwidth_hz": t.position_bandwidth_hz,
+                "phase_margin_deg": t.phase_margin_deg,
+                "max_sensitivity": t.max_sensitivity,
+            }
+        return {
+            "gains": {
+                "speed_kp": self.gains.speed_kp,
+                "speed_ki": self.gains.speed_ki,
+                "position_kp": self.gains.position_kp,
+            },
+            "targets": targets,
+            "achieved": self.achieved.to_json(),
+            "solver": {"status": self.solver_status, "iterations": self.iterations},
+        }
+
+
+# --- python-control models and the independent measurements ----------------------------
+
+
+@dataclass(frozen=True)
+class LoopModels:
+    """python-control models of the loaded EMA's loops for given gains."""
+
+    plant: control.StateSpace  # i_cmd -> (omega_m, beta_act), loaded, no control
+    speed_open: control.StateSpace  # e_omega -> omega_m
+    speed_closed: control.StateSpace  # omega_cmd -> omega_m
+    position_open: control.StateSpace  # e_beta -> beta_act, speed loop closed
+    position_closed: control.StateSpace  # beta_cmd -> beta_act
+    loaded: control.StateSpace  # beta_cmd, T_ext -> beta_act, with the load inertia
+
+
+def bench_plant(ema: Ema, load_inertia: float) -> control.StateSpace:
+    """The uncontrolled loaded EMA: i_cmd -> (omega_m, beta_act)."""
+    return attach_inertia(ema_mechanics(ema), load_inertia, ["i_cmd"], ["omega_m", "beta_act"], "bench_plant")
+
+
+def without_unobservable_rest(sys: control.StateSpace, rtol: float = 1e-9) -> control.StateSpace:
+    """``sys`` without its unobservable modes at rest (A v = 0 and C v = 0).
+
+    The speed loop does not see the motor and the surface turning together; that rigid-body
+    rotation is an unobservable pole at s = 0 that would otherwise stay in its closed loop.
+    With x = Q z + N w, N spanning null([A; C]) and Q its orthonormal complement, A N = 0
+    and C N = 0 make z' = Q^T A Q z + Q^T B u, y = C Q z exact.
+    """
+    a, b, c, d = sys.A, sys.B, sys.C, sys.D
+    null = scipy.linalg.null_space(np.vstack([a, c]), rcond=rtol)
+    if null.shape[1] == 0:
+        return sys
+    q = scipy.linalg.null_space(null.T)
+    return control.ss(
+        q.T @ a @ q, q.T @ b, c @ q, d, inputs=sys.input_labels, outputs=sys.output_labels, name=sys.name
+    )
+
+
+def loop_models(ema: Ema, gains: EmaGains, load_inertia: float) -> LoopModels:
+    plant = bench_plant(ema, load_inertia)
+    pi = speed_controller(gains)
+    speed_open = without_unobservable_rest(control.series(pi, plant[0, 0]))
+    speed_closed = control.feedback(speed_open, 1)
+    with_speed_loop = control.interconnect(
+        [plant, pi, control.summing_junction(inputs=["omega_cmd", "-omega_m"], output="e_omega")],
+        inplist=["omega_cmd"],
+        outlist=["beta_act"],
+        inputs=["omega_cmd"],
+        outputs=["beta_act"],
+        check_unused=False,
+    )
+    position_open = ema.reduction * gains.position_kp * with_speed_loop
+    position_closed = control.feedback(position_open, 1)
+    loaded = attach_inertia(ema_drive(ema, gains), load_inertia, ["beta_cmd", "T_ext"], ["beta_act"], "ema_loaded")
+    return LoopModels(plant, speed_open, speed_closed, position_open, position_closed, loaded)
+
+
+def _min_damping(sys: control.StateSpace) -> float:
+    poles = sys.poles()
+    poles = poles[np.abs(poles) > 1e-9]
+    return float(np.min(-poles.real / np.abs(poles)))
+
+
+def _bandwidth_hz(closed: control.StateSpace) -> float:
+    """python-control's -3 dB bandwidth [Hz]."""
+    return float(control.bandwidth(closed)) / (2 * np.pi)
+
+
+def measure(models: LoopModels) -> LoopFigures:
+    """Every figure measured on the python-control models (poles, bandwidth, margin)."""
+    _, pm_s, _, _ = control.margin(models.speed_open)
+    _, pm_p, _, _ = control.margin(models.position_open)
+    sens = control.frequency_response(control.feedback(1, models.speed_open), GRID)
+    return LoopFigures(
+        speed_bandwidth_hz=_bandwidth_hz(models.speed_closed),
+        position_bandwidth_hz=_bandwidth_hz(models.position_closed),
+        speed_phase_margin_deg=float(pm_s),
+        position_phase_margin_deg=float(pm_p),
+        closed_loop_min_damping=_min_damping(models.loaded),
+        speed_max_sensitivity=float(np.max(np.abs(sens.complex))),
+    )
+
+
+# --- the NLP ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """The NLP's functions of z = log(Kp, Ki, Kpp, w_cs, w_cp), for CasADi or NumPy."""
+
+    plant: control.StateSpace
+    n: float
+    targets: EmaTargets
+
+    def constraints(self, z: Any, xp: Any) -> tuple[list[Any], list[Any]]:
+        """(equalities == 0, inequalities >= 0)."""
+        exp = ca.exp if xp is _CasADi else np.exp
+        kp, ki, kpp, wcs, wcp = (exp(z[i]) for i in range(5))
+        t = self.targets
+        wbs, wbp = 2 * np.pi * t.speed_bandwidth_hz, 2 * np.pi * t.position_bandwidth_hz
+        cos_pm = float(np.cos(np.radians(t.phase_margin_deg)))
+        at_bs = loops_at(self.plant, self.n, kp, ki, kpp, wbs, xp)
+        at_bp = loops_at(self.plant, self.n, kp, ki, kpp, wbp, xp)
+        at_cs = loops_at(self.plant, self.n, kp, ki, kpp, wcs, xp)
+        at_cp = loops_at(self.plant, self.n, kp, ki, kpp, wcp, xp)
+        eq = [
+            at_bs.speed_closed.abs2() - 0.5,
+            at_bp.position_closed.abs2() - 0.5,
+            at_cs.speed_open.abs2() - 1.0,
+            at_cp.position_open.abs2() - 1.0,
+        ]
+        ineq = [at_cs.speed_open.re + cos_pm, at_cp.position_open.re + cos_pm]
+        floor = 1.0 / t.max_sensitivity**2
+        for w in GRID:
+            at = loops_at(self.plant, self.n, kp, ki, kpp, float(w), xp)
+            ineq.append((1.0 + at.speed_open).abs2() - floor)
+            ineq.append((1.0 + at.position_open).abs2() - floor)
+        return eq, ineq
+
+    def start(self, ema: Ema, load_inertia: float) -> np.ndarray:
+        """Rigid-body first guess: speed loop K_t Kp / J_tot = w_bs, PI zero at w_bs / 4."""
+        j_tot = ema.rotor_inertia + load_inertia / ema.reduction**2
+        wbs, wbp = 2 * np.pi * self.targets.speed_bandwidth_hz, 2 * np.pi * self.targets.position_bandwidth_hz
+        kp = wbs * j_tot / ema.torque_constant
+        return np.log([kp, kp * wbs / 4, wbp, wbs / 1.3, wbp / 1.3])
+
+
+def _solve(problem: _Problem, x0: np.ndarray) -> tuple[np.ndarray, str, int, bool]:
+    z = ca.SX.sym("z", 5)
+    eq, ineq = problem.constraints(z, _CasADi)
+    g = ca.vertcat(*eq, *ineq)
+    n_eq = len(eq)
+    lbg = np.zeros(g.shape[0])
+    ubg = np.concatenate([np.zeros(n_eq), np.full(len(ineq), np.inf)])
+    t = problem.targets
+    wbs, wbp = 2 * np.pi * t.speed_bandwidth_hz, 2 * np.pi * t.position_bandwidth_hz
+    # Crossovers kept near their bandwidths so that each is the loop's gain crossover.
+    lbx = np.array([-np.inf, -np.inf, -np.inf, np.log(0.3 * wbs), np.log(0.3 * wbp)])
+    ubx = np.array([np.inf, np.inf, np.inf, np.log(1.5 * wbs), np.log(1.5 * wbp)])
+    solver = ca.nlpsol(
+        "loops",
+        "ipopt",
+        {"x": z, "f": -z[1], "g": g},
+        {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-9, "ipopt.max_iter": 500},
+    )
+    sol = solver(x0=x0, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
+    stats = solver.stats()
+    return np.array(sol["x"]).ravel(), str(stats["return_status"]), int(stats["iter_count"]), bool(stats["success"])
+
+
+def _best_speed_bandwidth(problem: _Problem, ema: Ema, load_inertia: float) -> float:
+    """Largest speed-loop bandwidth [Hz] the PM and sensitivity floors allow (speed loop alone)."""
+    best = 0.0
+    for f in np.geomspace(problem.targets.speed_bandwidth_hz, 1e-2, 60):
+        if f <= problem.targets.position_bandwidth_hz:
+            break
+        trial = _Problem(problem.plant, problem.n, _replace_targets(problem.targets, speed_bandwidth_hz=float(f)))
+        _, _, _, ok = _solve(trial, trial.start(ema, load_inertia))
+        if ok:
+            best = float(f)
+            break
+    return best
+
+
+def _replace_targets(t: EmaTargets, **changes: float) -> EmaTargets:
+    return dataclasses.replace(t, **changes)
+
+
+@functools.lru_cache(maxsize=32)
+def _design(ema: Ema, load_inertia: float) -> LoopDesign:
+    targets = ema.targets
+    if targets is None:
+        gains = ema.gains
+        models = loop_models(ema, gains, load_inertia)
+        return LoopDesign(gains, None, measure(models), None, "given", 0)
+    plant = bench_plant(ema, load_inertia)
+    problem = _Problem(plant, ema.reduction, targets)
+    z, status, iterations, ok = _solve(problem, problem.start(ema, load_inertia))
+    if not ok:
+        best = _best_speed_bandwidth(problem, ema, load_inertia)
+        if best < targets.speed_bandwidth_hz:
+            raise DesignError(
+                "ema.targets.speed_bandwidth_hz",
+                f"got {targets.speed_bandwidth_hz}, cannot be met with phase margin >= {targets.phase_margin_deg} deg "
+                f"and sensitivity peak <= {targets.max_sensitivity}: the best achievable is about {best:.3g} Hz",
+            )
+        raise DesignError(
+            "ema.targets.position_bandwidth_hz",
+            f"got {targets.position_bandwidth_hz}, cannot be met with the speed loop at "
+            f"{targets.speed_bandwidth_hz} Hz and phase margin >= {targets.phase_margin_deg} deg (IPOPT: {status})",
+        )
+    kp, ki, kpp = np.exp(z[:3])
+    gains = EmaGains(speed_kp=float(kp), speed_ki=float(ki), position_kp=float(kpp))
+    achieved = measure(loop_models(ema, gains, load_inertia))
+    return LoopDesign(gains, targets, achieved, _predicted(problem, z), status, iterations)
+
+
+def _predicted(problem: _Problem, z: np.ndarray) -> LoopFigures:
+    """The figures at the NLP's solution, read off its own expressions."""
+    kp, ki, kpp, wcs, wcp = np.exp(z)
+    t = problem.targets
+    at_cs = loops_at(problem.plant, problem.n, kp, ki, kpp, wcs)
+    at_cp = loops_at(problem.plant, problem.n, kp, ki, kpp, wcp)
+    sens = [1.0 / np.sqrt((1.0 + loops_at(problem.plant, problem.n, kp, ki, kpp, w).speed_open).abs2()) for w in GRID]
+    return LoopFigures(
+        speed_bandwidth_hz=t.speed_bandwidth_hz,
+        position_bandwidth_hz=t.position_bandwidth_hz,
+        speed_phase_margin_deg=float(np.degrees(np.arccos(-at_cs.speed_open.re))),
+        position_phase_margin_deg=float(np.degrees(np.arccos(-at_cp.position_open.re))),
+        closed_loop_min_damping=float("nan"),
+        speed_max_sensitivity=float(max(sens)),
+    )
+
+
+def design_loops(design: Design) -> LoopDesign:
+    """The EMA's gains (designed from ``[ema.targets]`` or given in ``[ema.gains]``), verified."""
+    if design.ema is None:
+        raise DesignError("ema", "missing, expected a table: the design has no EMA")
+    return _design(design.ema, surface_inertia(design))
+
+
+def ema_gains(design: Design) -> EmaGains:
+    return design_loops(design).gains

@@ -1,0 +1,137 @@
+"""Actuators as named python-control blocks, and the ways their output is closed.
+
+Every actuator is a *drive* in impedance form: inputs ``beta_cmd`` [rad] and the motion of
+its output node ``beta_act`` [rad], ``beta_act_dot`` [rad/s]; output ``T_act`` [N m], the
+torque it applies on that node. Closing the node gives the two other forms:
+
+- stand-alone (:func:`close_output_node`): the node carries only the actuator's own output
+  inertia and an external torque ``T_ext`` [N m]: inputs ``beta_cmd``, ``T_ext``, output
+  ``beta_act``. Its dynamic stiffness is S = T_ext/beta_act with beta_cmd = 0.
+- loaded (:func:`attach_inertia`): the node also carries a load inertia, the control surface
+  about its hinge, as the actuator sees it on the bench.
+
+On the wing the node is the surface itself: T_hinge = T_act (shared/DESIGN.md §2).
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+
+__all__ = ["actuator_lti", "attach_inertia", "close_output_node", "static_gain"]
+
+NODE_INPUTS = ("beta_act", "beta_act_dot")
+
+
+def static_gain(gain: float, inputs: str, outputs: str, name: str) -> control.StateSpace:
+    """A named memoryless gain block."""
+    return control.ss(
+        np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[gain]], inputs=inputs, outputs=outputs, name=name
+    )
+
+
+def _node_block(inertia: float) -> control.StateSpace:
+    """J beta'' = T_act + T_ext for the output node of inertia J > 0 [kg m^2]."""
+    return control.ss(
+        [[0.0, 1.0], [0.0, 0.0]],
+        [[0.0, 0.0], [1.0 / inertia, 1.0 / inertia]],
+        np.eye(2),
+        np.zeros((2, 2)),
+        inputs=["T_act", "T_ext"],
+        outputs=list(NODE_INPUTS),
+        states=list(NODE_INPUTS),
+        name="output_node",
+    )
+
+
+def attach_inertia(
+    drive: control.StateSpace, inertia: float, inputs: list[str], outputs: list[str], name: str
+) -> control.StateSpace:
+    """The drive with an output node of inertia ``inertia`` [kg m^2] and torque input ``T_ext``."""
+    if not inertia > 0:
+        raise ValueError(f"inertia: got {inertia}, expected a positive output inertia [kg m^2]")
+    return control.interconnect(
+        [drive, _node_block(inertia)],
+        inplist=inputs,
+        outlist=outputs,
+        inputs=inputs,
+        outputs=outputs,
+        name=name,
+        check_unused=False,
+    )
+
+
+def close_output_node(drive: control.StateSpace, inertia: float, name: str) -> control.StateSpace:
+    """Stand-alone form: inputs ``beta_cmd``, ``T_ext``; output ``beta_act``.
+
+    With ``inertia`` > 0 the node is a rigid body. With ``inertia`` = 0 it is massless:
+    T_act + T_ext = 0 at every instant, which fixes beta_act_dot algebraically; this needs
+    damping across the drive train (a T_act that depends on beta_act_dot).
+    """
+    if inertia > 0:
+        return attach_inertia(drive, inertia, ["beta_cmd", "T_ext"], ["beta_act"], name)
+    t = drive.output_labels.index("T_act")
+    i_cmd, i_pos, i_vel = (drive.input_labels.index(s) for s in ("beta_cmd", *NODE_INPUTS))
+    d_vel = drive.D[t, i_vel]
+    if not d_vel < 0:
+        raise ValueError("a massless output node needs damping across the drive train (dT_act/dbeta_act_dot < 0)")
+    a, b, c, d = drive.A, drive.B, drive.C, drive.D
+    # beta_act_dot = -(C_t x + D_t,pos beta_act + D_t,cmd beta_cmd + T_ext) / D_t,vel
+    rate_x = -c[t] / d_vel
+    rate_pos = -d[t, i_pos] / d_vel
+    rate_cmd = -d[t, i_cmd] / d_vel
+    rate_ext = -1.0 / d_vel
+    n = a.shape[0]
+    a_new = np.zeros((n + 1, n + 1))
+    a_new[:n, :n] = a + np.outer(b[:, i_vel], rate_x)
+    a_new[:n, n] = b[:, i_pos] + b[:, i_vel] * rate_pos
+    a_new[n, :n] = rate_x
+    a_new[n, n] = rate_pos
+    b_new = np.zeros((n + 1, 2))
+    b_new[:n, 0] = b[:, i_cmd] + b[:, i_vel] * rate_cmd
+    b_new[:n, 1] = b[:, i_vel] * rate_ext
+    b_new[n] = [rate_cmd, rate_ext]
+    c_new = np.zeros((1, n + 1))
+    c_new[0, n] = 1.0
+    return control.ss(
+        a_new, b_new, c_new, np.zeros((1, 2)), inputs=["beta_cmd", "T_ext"], outputs=["beta_act"],
+        states=[*drive.state_labels, "beta_act"], name=name,
+    )
+
+
+def actuator_lti(design, kind: str, *, rigid: bool = False) -> control.StateSpace:
+    """The stand-alone actuator of a design as a named python-control ``StateSpace``.
+
+    Parameters
+    ----------
+    design
+        A :class:`aselin.design.Design` with an ``[ema]`` or ``[sha]`` section.
+    kind
+        ``"ema"`` or ``"sha"``.
+    rigid
+        EMA only: the drive train made 1e4 times stiffer, "without the first mechanical mode".
+
+    Returns
+    -------
+    StateSpace with inputs ``beta_cmd`` [rad], ``T_ext`` [N m] (external torque on the
+    output), output ``beta_act`` [rad] (output rotation) and named states. The dynamic
+    stiffness is S = T_ext/beta_act with beta_cmd = 0; the command response is
+    beta_act/beta_cmd with T_ext = 0.
+    """
+    from aselin.analysis.loops import ema_gains
+    from aselin.design import DesignError
+    from aselin.models.ema import ema_drive, rigid_variant
+    from aselin.models.sha import piston_inertia, sha_drive
+
+    if kind == "ema":
+        if design.ema is None:
+            raise DesignError("ema", "missing, expected a table: the design has no EMA")
+        ema = rigid_variant(design.ema) if rigid else design.ema
+        return close_output_node(ema_drive(ema, ema_gains(design)), 0.0, "ema")
+    if kind == "sha":
+        if design.sha is None:
+            raise DesignError("sha", "missing, expected a table: the design has no SHA")
+        if rigid:
+            raise ValueError("rigid: only the EMA has a drive-train mode to remove")
+        return close_output_node(sha_drive(design.sha), piston_inertia(design.sha), "sha")
+    raise ValueError(f"kind: got {kind!r}, expected 'ema' or 'sha'")
