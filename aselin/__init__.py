@@ -1,8 +1,11 @@
 """aselin: aeroservoelastic stability of wings with electro-mechanical flight controls."""
 
+from aselin.analysis.actuators import dynamic_stiffness
 from aselin.analysis.flutter import Crossing, FlutterResult, flutter_sweep
+from aselin.analysis.loops import design_loops
 from aselin.analysis.static import reversal_speed
 from aselin.design import Design, DesignError, load_design
+from aselin.models.actuator import actuator_lti
 from aselin.models.wing import wing_lti
 
 __all__ = [
@@ -10,6 +13,9 @@ __all__ = [
     "Design",
     "DesignError",
     "FlutterResult",
+    "actuator_lti",
+    "design_loops",
+    "dynamic_stiffness",
     "flutter_sweep",
     "load_design",
     "reversal_speed",

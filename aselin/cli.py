@@ -12,9 +12,16 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
 from aselin.design import Design, DesignError, load_design, parse_override
+
+if TYPE_CHECKING:
+    from aselin.analysis.actuators import StiffnessResult
+    from aselin.analysis.loops import LoopDesign
 
 EXIT_DESIGN_ERROR = 2
 
@@ -69,6 +76,66 @@ def _cmd_flutter(args: argparse.Namespace) -> int:
     return 0
 
 
+def loops_table(result: LoopDesign) -> str:
+    """The human-readable answer of ``aselin loops``."""
+    g, a = result.gains, result.achieved
+    t = result.targets
+    lines = [
+        "EMA loop gains" + (" (designed with CasADi/IPOPT: " + result.solver_status + ")" if t else " (given)"),
+        f"  speed_kp     {g.speed_kp:.6g} A s/rad",
+        f"  speed_ki     {g.speed_ki:.6g} A/rad",
+        f"  position_kp  {g.position_kp:.6g} 1/s",
+        "",
+        "  figure                          target      achieved (python-control)",
+    ]
+
+    def row(label: str, target: str, value: float, unit: str) -> str:
+        return f"  {label:<30}  {target:<10}  {value:.4g} {unit}"
+
+    lines += [
+        row("speed-loop bandwidth", f"{t.speed_bandwidth_hz:g} Hz" if t else "-", a.speed_bandwidth_hz, "Hz"),
+        row("position-loop bandwidth", f"{t.position_bandwidth_hz:g} Hz" if t else "-", a.position_bandwidth_hz, "Hz"),
+        row("speed-loop phase margin", f">= {t.phase_margin_deg:g}" if t else "-", a.speed_phase_margin_deg, "deg"),
+        row(
+            "position-loop phase margin", f">= {t.phase_margin_deg:g}" if t else "-", a.position_phase_margin_deg, "deg"
+        ),
+        row("speed-loop sensitivity peak", f"<= {t.max_sensitivity:g}" if t else "-", a.speed_max_sensitivity, ""),
+        row("least closed-loop damping", "-", a.closed_loop_min_damping, ""),
+    ]
+    return "\n".join(lines)
+
+
+def _cmd_loops(args: argparse.Namespace) -> int:
+    from aselin.analysis.loops import design_loops
+
+    result = design_loops(_load(args))
+    print(json.dumps(result.to_json(), indent=2) if args.json else loops_table(result))
+    return 0
+
+
+def stiffness_table(result: StiffnessResult) -> str:
+    """S(jw) at a few frequencies, for ``aselin stiffness``."""
+    picks = [0.1, 1.0, 3.0, 10.0, 30.0, 100.0]
+    lines = ["dynamic stiffness S = T_ext/beta_act (beta_cmd = 0): magnitude [N m/rad], phase [deg]", ""]
+    lines.append("  frequency [Hz]" + "".join(f"  {label:>24}" for label in result.labels))
+    for f in picks:
+        k = int(np.argmin(np.abs(np.log(result.frequency_hz / f))))
+        cells = "".join(
+            f"  {result.magnitude(label)[k]:>14.4g} {result.phase_deg(label)[k]:>+8.1f}" for label in result.labels
+        )
+        lines.append(f"  {result.frequency_hz[k]:>14.3g}{cells}")
+    return "\n".join(lines)
+
+
+def _cmd_stiffness(args: argparse.Namespace) -> int:
+    from aselin.analysis.actuators import dynamic_stiffness
+
+    kinds = ("ema", "sha") if args.actuator == "both" else (args.actuator,)
+    result = dynamic_stiffness(_load(args), kinds)
+    print(json.dumps(result.to_json()) if args.json else stiffness_table(result))
+    return 0
+
+
 def _cmd_report(args: argparse.Namespace) -> int:
     from aselin.report import write_report
 
@@ -101,6 +168,17 @@ def build_parser() -> argparse.ArgumentParser:
     _add_design_arguments(p, sweep_flags=True)
     p.add_argument("--json", action="store_true", help="print only JSON on stdout")
     p.set_defaults(run=_cmd_flutter)
+
+    p = sub.add_parser("loops", help="design (or check) the EMA speed and position loops")
+    _add_design_arguments(p, sweep_flags=False)
+    p.add_argument("--json", action="store_true", help="print only JSON on stdout")
+    p.set_defaults(run=_cmd_loops)
+
+    p = sub.add_parser("stiffness", help="dynamic stiffness S(jw) of the EMA and/or SHA")
+    _add_design_arguments(p, sweep_flags=False)
+    p.add_argument("--actuator", choices=["ema", "sha", "both"], default="both")
+    p.add_argument("--json", action="store_true", help="print only JSON on stdout")
+    p.set_defaults(run=_cmd_stiffness)
 
     p = sub.add_parser("report", help="write the report (PNG figures, index.html, summary.json)")
     _add_design_arguments(p, sweep_flags=False)

@@ -206,7 +206,8 @@ class EmaTargets(_Section):
     position_bandwidth_hz: float = _spec("Hz", "closed-loop -3 dB bandwidth of the position loop", positive)
     phase_margin_deg: float = _spec("deg", "phase-margin floor of both loops", positive)
     max_sensitivity: float = _spec(
-        "-", "peak of |1/(1+L)| allowed for the speed loop at any frequency, the first mechanical mode included",
+        "-",
+        "sensitivity peak allowed, 1/min(1+L) over frequency, both loops, mechanical mode included",
         positive,
     )
 
@@ -244,17 +245,23 @@ class Ema(_Section):
     reduction: float = _spec("-", "reduction ratio N, motor radians per output radian", positive)
     transmission_stiffness: float = _spec("N m/rad", "stiffness k_t of the drive train at the output", positive)
     transmission_damping: float = _spec("N m s/rad", "damping c_t across the drive train at the output", positive)
-    current_loop: str = _spec("-", "'ideal', or 'first-order' of bandwidth current_bandwidth_hz", one_of("ideal", "first-order"))
+    current_loop: str = _spec(
+        "-", "'ideal', or 'first-order' of bandwidth current_bandwidth_hz", one_of("ideal", "first-order")
+    )
     current_limit: float = _spec("A", "current (torque) limit, for the nonlinear simulation", positive)
     speed_limit: float = _spec("rad/s", "motor speed limit, for the nonlinear simulation", positive)
-    current_bandwidth_hz: float | None = _spec("Hz", "bandwidth of the first-order current loop", positive, default=None)
+    current_bandwidth_hz: float | None = _spec(
+        "Hz", "bandwidth of the first-order current loop", positive, default=None
+    )
     targets: EmaTargets | None = _spec("-", "[ema.targets]: design the gains for these", default=None)
     gains: EmaGains | None = _spec("-", "[ema.gains]: use these gains", default=None)
 
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.current_loop == "first-order" and self.current_bandwidth_hz is None:
-            raise DesignError("current_bandwidth_hz", "missing, expected a positive number [Hz] (first-order current loop)")
+            raise DesignError(
+                "current_bandwidth_hz", "missing, expected a positive number [Hz] (first-order current loop)"
+            )
         if (self.targets is None) == (self.gains is None):
             raise DesignError(
                 "targets", "expected exactly one of [ema.targets] (design the gains) and [ema.gains] (given gains)"
@@ -269,7 +276,7 @@ class Sha(_Section):
     valve_damping: float = _spec("-", "servo-valve damping ratio", positive)
     flow_gain: float = _spec("m^3/s", "valve flow gain K_q: flow per unit (full-stroke) spool opening", positive)
     pressure_flow_coefficient: float = _spec("m^3/(s Pa)", "valve pressure-flow coefficient K_c", nonnegative)
-    leakage: float = _spec("m^3/(s Pa)", "piston leakage coefficient C_l", nonnegative)
+    leakage: float = _spec("m^3/(s Pa)", "leakage (and bypass orifice) coefficient across the piston C_l", nonnegative)
     bulk_modulus: float = _spec("Pa", "oil bulk modulus beta_e", positive)
     trapped_volume: float = _spec("m^3", "total trapped oil volume V of both chambers", positive)
     piston_area: float = _spec("m^2", "piston area A", positive)

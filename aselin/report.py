@@ -14,13 +14,30 @@ import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+import control
 import matplotlib.pyplot as plt
+import numpy as np
 
 from aselin import __version__
+from aselin.analysis.actuators import (
+    StiffnessResult,
+    dynamic_stiffness,
+    loaded_actuator,
+    loop_responses,
+    loop_root_loci,
+    step_responses,
+)
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
+from aselin.analysis.loops import LoopDesign, design_loops
 from aselin.design import Design
+from aselin.plots.actuators import plot_stiffness
 from aselin.plots.flutter import plot_real_part, plot_root_locus, plot_vf_vg
+from aselin.plots.style import actuator_name
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 # Literature control stiffnesses of the seed's figures 2.3-2.5 [N m/rad per m of span].
 CONTROL_STIFFNESS = {"low": 1e3, "medium": 1e4, "high": 1e5}
@@ -32,6 +49,12 @@ class _Section:
     text: str
     figures: list[tuple[str, str]] = field(default_factory=list)  # (file, caption)
     tables: list[str] = field(default_factory=list)  # HTML
+
+    def add_figure(self, fig: Figure, out: Path, file: str, caption: str) -> None:
+        """Save ``fig`` as ``file`` in ``out``, close it, and list it with its caption."""
+        fig.savefig(out / file, dpi=110)
+        plt.close(fig)
+        self.figures.append((file, caption))
 
 
 @dataclass(frozen=True)
@@ -121,30 +144,23 @@ def _literature_section(design: Design, out: Path, progress: Callable[[str], Non
         result = flutter_sweep(variant, title=title)
         cases.append(_Case(key, title, result))
         if figure is not None:
-            fig, _ = plot_vf_vg(result)
-            fig.savefig(out / figure, dpi=110)
-            plt.close(fig)
-            section.figures.append((figure, caption))
+            section.add_figure(plot_vf_vg(result)[0], out, figure, caption)
         return result
 
     design_result = add("design", f"{design.name} (as designed)", design, None, "")
-    for name, figure in (("root_locus.png", plot_root_locus), ("real_part.png", plot_real_part)):
-        fig, _ = figure(design_result)
-        fig.savefig(out / name, dpi=110)
-        plt.close(fig)
-    section.figures.append(
-        (
-            "root_locus.png",
-            "Root locus against airspeed of the design: every eigenvalue of the upper half-plane, coloured "
-            "by airspeed. Flutter is a branch crossing the imaginary axis (Re λ = 0) into the right half-plane.",
-        )
+    section.add_figure(
+        plot_root_locus(design_result)[0],
+        out,
+        "root_locus.png",
+        "Root locus against airspeed of the design: every eigenvalue of the upper half-plane, coloured "
+        "by airspeed. Flutter is a branch crossing the imaginary axis (Re λ = 0) into the right half-plane.",
     )
-    section.figures.append(
-        (
-            "real_part.png",
-            "Real part of the poles against airspeed. A mode is unstable where its curve is above zero; the "
-            "dashed line marks flutter onset and the dotted line divergence.",
-        )
+    section.add_figure(
+        plot_real_part(design_result)[0],
+        out,
+        "real_part.png",
+        "Real part of the poles against airspeed. A mode is unstable where its curve is above zero; the "
+        "dashed line marks flutter onset and the dotted line divergence.",
     )
 
     if design.control_surface is not None:
@@ -180,6 +196,224 @@ def _literature_section(design: Design, out: Path, progress: Callable[[str], Non
     return section, cases
 
 
+def _gains_table(loops: LoopDesign, sha_bandwidth_hz: float | None) -> str:
+    g, a, p, t = loops.gains, loops.achieved, loops.predicted, loops.targets
+
+    def cell(value: float | None, fmt: str = ".4g") -> str:
+        return "—" if value is None or not np.isfinite(value) else format(value, fmt)
+
+    rows = [
+        ("speed-loop bandwidth [Hz]", t and t.speed_bandwidth_hz, p and p.speed_bandwidth_hz, a.speed_bandwidth_hz),
+        (
+            "position-loop bandwidth [Hz]",
+            t and t.position_bandwidth_hz,
+            p and p.position_bandwidth_hz,
+            a.position_bandwidth_hz,
+        ),
+        (
+            "speed-loop phase margin [deg] (floor)",
+            t and t.phase_margin_deg,
+            p and p.speed_phase_margin_deg,
+            a.speed_phase_margin_deg,
+        ),
+        (
+            "position-loop phase margin [deg] (floor)",
+            t and t.phase_margin_deg,
+            p and p.position_phase_margin_deg,
+            a.position_phase_margin_deg,
+        ),
+        (
+            "speed-loop sensitivity peak [-] (ceiling)",
+            t and t.max_sensitivity,
+            p and p.speed_max_sensitivity,
+            a.speed_max_sensitivity,
+        ),
+        ("least closed-loop damping ratio [-]", None, None, a.closed_loop_min_damping),
+    ]
+    html_rows = [
+        f"<tr><td>speed_kp [A s/rad]</td><td colspan=3>{g.speed_kp:.6g}</td></tr>",
+        f"<tr><td>speed_ki [A/rad]</td><td colspan=3>{g.speed_ki:.6g}</td></tr>",
+        f"<tr><td>position_kp [1/s]</td><td colspan=3>{g.position_kp:.6g}</td></tr>",
+        "<tr><th>figure</th><th>target</th><th>CasADi (NLP)</th><th>python-control</th></tr>",
+    ]
+    for label, target, predicted, achieved in rows:
+        html_rows.append(
+            f"<tr><td>{label}</td><td>{cell(target)}</td><td>{cell(predicted)}</td><td>{cell(achieved)}</td></tr>"
+        )
+    if sha_bandwidth_hz is not None:
+        html_rows.append(
+            f"<tr><td>SHA position-loop bandwidth [Hz]</td><td>—</td><td>—</td><td>{sha_bandwidth_hz:.4g}</td></tr>"
+        )
+    status = f"IPOPT: {html.escape(loops.solver_status)}, {loops.iterations} iterations" if t else "gains given"
+    return f"<table>\n<caption>EMA loop gains ({status})</caption>\n" + "\n".join(html_rows) + "\n</table>"
+
+
+def _stiffness_table(at: StiffnessResult, semi_span: float) -> str:
+    """S at one frequency, and what it amounts to as a spring and a damper at the hinge."""
+    f = at.frequency_hz[0]
+    w = 2 * np.pi * f
+    rows = [
+        f"<tr><th>actuator</th><th>|S| at {f:.3f} Hz [N m/rad]</th><th>phase [deg]</th>"
+        "<th>spring Re S / s [N m/rad per m]</th><th>damper Im S / ω [N m s/rad]</th></tr>"
+    ]
+    for label in at.labels:
+        value = at.curve(label)[0]
+        rows.append(
+            f"<tr><td>{html.escape(actuator_name(label))}</td><td>{abs(value):.4g}</td>"
+            f"<td>{np.degrees(np.angle(value)):+.1f}</td><td>{value.real / semi_span:.4g}</td>"
+            f"<td>{value.imag / w:.4g}</td></tr>"
+        )
+    return "<table>\n" + "\n".join(rows) + "\n</table>"
+
+
+def _zoom(poles: np.ndarray, limit: float) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Axis limits around the poles slower than ``limit`` [rad/s]."""
+    r = 1.3 * float(np.max(np.abs(poles[np.abs(poles) < limit])))
+    return (-r, 0.2 * r), (-r, r)
+
+
+def _actuator_section(
+    design: Design, out: Path, progress: Callable[[str], None], flutter_hz: float | None
+) -> tuple[_Section, dict[str, object]]:
+    kinds = tuple(k for k in ("ema", "sha") if getattr(design, k) is not None)
+    section = _Section(
+        "Actuators (seed chapter 3)",
+        "The actuators alone, with the control surface about its hinge as their bench load (no "
+        "aerodynamics). The EMA's speed (PI) and position (P) gains come from a CasADi/IPOPT design on "
+        "the loop frequency responses; every achieved figure is then measured on python-control models. "
+        "The dynamic stiffness S = T/β is the hinge torque needed to impose a sinusoidal rotation on the "
+        "actuator output with zero command: a positive phase is a damper, a negative phase (lag) feeds "
+        "energy into a hinge oscillation.",
+    )
+    summary: dict[str, object] = {}
+    sha_bw = None
+    if "sha" in kinds:
+        sha_bw = float(control.bandwidth(loaded_actuator(design, "sha")[0, 0])) / (2 * np.pi)
+        summary["sha_position_bandwidth_hz"] = sha_bw
+    if "ema" in kinds:
+        progress("  actuators: EMA loop design (CasADi)")
+        loops = design_loops(design)
+        summary["loops"] = loops.to_json()
+        section.tables.append(_gains_table(loops, sha_bw))
+        speed_rl, position_rl = loop_root_loci(design)
+        current = 2 * np.pi * (design.ema.current_bandwidth_hz or 1e4)
+        xlim, ylim = _zoom(speed_rl.design_poles, 0.5 * current)
+        section.add_figure(
+            speed_rl.plot(xlim=xlim, ylim=ylim)[0],
+            out,
+            "fig_3_5_speed_root_locus.png",
+            "Seed fig. 3.5: root locus of the speed loop as both PI gains are scaled by k (the PI zero fixed); "
+            "the red squares are the design (k = 1). The branch leaving the drive-train mode shows how much "
+            "speed-loop gain the first mechanical mode tolerates.",
+        )
+        responses = loop_responses(design)
+        section.add_figure(
+            responses.plot("speed")[0],
+            out,
+            "fig_3_6_speed_bode.png",
+            "Seed fig. 3.6: Bode of the speed loop, open (L) and closed (T). Read the bandwidth where T crosses "
+            "−3 dB (dotted) and the phase margin at the 0 dB crossing of L; the notch and peak near 35–60 Hz "
+            "are the drive-train antiresonance and resonance.",
+        )
+        xlim, ylim = _zoom(position_rl.design_poles, 0.5 * current)
+        section.add_figure(
+            position_rl.plot(xlim=xlim, ylim=ylim, title_suffix=" (high-frequency view)")[0],
+            out,
+            "fig_3_7_position_root_locus_high.png",
+            "Seed fig. 3.7: root locus of the position loop as its gain is scaled by k, high-frequency view "
+            "with the drive-train mode.",
+        )
+        low = 2 * np.pi * 4 * design.ema.targets.position_bandwidth_hz if design.ema.targets else 80.0
+        xlim, ylim = _zoom(position_rl.design_poles, low)
+        section.add_figure(
+            position_rl.plot(xlim=xlim, ylim=ylim, title_suffix=" (low-frequency view)")[0],
+            out,
+            "fig_3_8_position_root_locus_low.png",
+            "Seed fig. 3.8: the same root locus near the origin, where the position-loop poles set the "
+            "command response.",
+        )
+        section.add_figure(
+            responses.plot("position")[0],
+            out,
+            "position_bode.png",
+            "Bode of the position loop, open (L) and closed (T), with the speed loop closed inside it.",
+        )
+
+    progress("  actuators: stiffness and responses")
+    stiffness = dynamic_stiffness(design, kinds, with_rigid_ema="ema" in kinds)
+    marks = {f"flutter {flutter_hz:.2f} Hz": flutter_hz} if flutter_hz else None
+    if "ema" in kinds:
+        ema_only = StiffnessResult(stiffness.frequency_hz, ("ema",), stiffness.stiffness[:1])
+        section.add_figure(
+            plot_stiffness(ema_only, compliance=True, marks=marks)[0],
+            out,
+            "fig_3_14_ema_compliance.png",
+            "Seed fig. 3.14: compliance β/T of the EMA. Its integral action makes it vanish at low frequency; "
+            "its peak is where the actuator is softest.",
+        )
+        section.add_figure(
+            plot_stiffness(ema_only, marks=marks)[0],
+            out,
+            "fig_3_15_ema_stiffness.png",
+            "Seed fig. 3.15: dynamic stiffness T/β of the EMA. Below a few Hz the speed-loop integrator gives "
+            "|S| ~ 1/f with a phase near −90°: a lag, a negative damping on any slow hinge oscillation; at "
+            "high frequency S tends to the drive train, k_t + jω c_t.",
+        )
+        for input_name, number, what in (("T_ext", "3_16", "torque"), ("beta_cmd", "3_17", "command")):
+            steps = step_responses(design, input_name)
+            section.add_figure(
+                steps.plot()[0],
+                out,
+                f"fig_{number}_ema_{what}_step.png",
+                f"Seed fig. {number.replace('_', '.')}: EMA output rotation after a unit {what} step, "
+                "the surface inertia as load.",
+            )
+        rigid = StiffnessResult(stiffness.frequency_hz, stiffness.labels[:2], stiffness.stiffness[:2])
+        section.add_figure(
+            plot_stiffness(rigid, marks=marks)[0],
+            out,
+            "fig_3_19_ema_stiffness_mechanical_mode.png",
+            "Seed fig. 3.19: EMA dynamic stiffness with and without its first mechanical mode (the drive "
+            "train made 10⁴ times stiffer). The mode caps the stiffness near k_t from a few tens of Hz on.",
+        )
+        for input_name, number, what in (("T_ext", "3_20", "torque"), ("beta_cmd", "3_21", "command")):
+            steps = step_responses(design, input_name, rigid_ema=True)
+            section.add_figure(
+                steps.plot()[0],
+                out,
+                f"fig_{number}_ema_{what}_step_mechanical_mode.png",
+                f"Seed fig. {number.replace('_', '.')}: unit {what} step with and without the first mechanical mode.",
+            )
+    if "sha" in kinds:
+        sha_only = StiffnessResult(stiffness.frequency_hz, ("sha",), stiffness.stiffness[-1:])
+        section.add_figure(
+            plot_stiffness(sha_only, marks=marks)[0],
+            out,
+            "fig_3_31_sha_stiffness.png",
+            "Seed fig. 3.31: dynamic stiffness of the SHA. Finite and in phase at low frequency (leakage and "
+            "valve pressure-flow coefficient), rising with a damper-like lead to the oil column "
+            "4β_eA²/V·r² above the valve's band, then the piston inertia.",
+        )
+    if set(kinds) == {"ema", "sha"}:
+        both = StiffnessResult(stiffness.frequency_hz, ("ema", "sha"), stiffness.stiffness[[0, -1]])
+        section.add_figure(
+            plot_stiffness(both, marks=marks, title="Dynamic stiffness: EMA against SHA")[0],
+            out,
+            "fig_3_32_ema_vs_sha_stiffness.png",
+            "Seed fig. 3.32: EMA against SHA. The EMA is stiffer at very low and at high frequency, the SHA "
+            "between; their phases differ most where it matters for flutter: the EMA lags below its "
+            "position-loop band, the SHA leads.",
+        )
+    if flutter_hz:
+        at = dynamic_stiffness(design, kinds, [flutter_hz])
+        section.tables.append(_stiffness_table(at, design.wing.semi_span))
+        summary["stiffness_at_flutter"] = {
+            "frequency_hz": flutter_hz,
+            **{k: {"magnitude": float(at.magnitude(k)[0]), "phase_deg": float(at.phase_deg(k)[0])} for k in kinds},
+        }
+    return section, summary
+
+
 def write_report(design: Design, out: Path, progress: Callable[[str], None] = lambda _msg: None) -> Path:
     """Regenerate the report of ``design`` into ``out``; returns ``out``."""
     out = Path(out).resolve()
@@ -187,15 +421,21 @@ def write_report(design: Design, out: Path, progress: Callable[[str], None] = la
     work = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
     try:
         progress(f"aselin report: {design.source or design.name} -> {out}")
-        section, cases = _literature_section(design, work, progress)
-        summary = {
+        literature, cases = _literature_section(design, work, progress)
+        sections = [literature]
+        summary: dict[str, object] = {
             "design": design.name,
             "source": design.source,
             "aselin_version": __version__,
             "cases": {case.key: _case_summary(case) for case in cases},
         }
+        if design.ema is not None or design.sha is not None:
+            flutter_hz = next(c.result.flutter_frequency_hz for c in cases if c.key == "design")
+            actuators, actuator_summary = _actuator_section(design, work, progress, flutter_hz)
+            sections.append(actuators)
+            summary["actuators"] = actuator_summary
         (work / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-        (work / "index.html").write_text(_html(design, [section]), encoding="utf-8")
+        (work / "index.html").write_text(_html(design, sections), encoding="utf-8")
         os.chmod(work, 0o755)
         _replace_dir(work, out)
     except BaseException:

@@ -28,3 +28,8 @@ def literature():
 @pytest.fixture(scope="session")
 def binary():
     return load_design(DESIGNS / "binary.toml")
+
+
+@pytest.fixture(scope="session")
+def baseline():
+    return load_design(DESIGNS / "baseline.toml")

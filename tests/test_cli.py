@@ -103,6 +103,23 @@ def test_console_script_json(tmp_path):
     assert out["divergence_speed"] == pytest.approx(173.5711, abs=1e-4)
 
 
+ACTUATOR_FIGURES = {
+    "fig_3_5_speed_root_locus.png",
+    "fig_3_6_speed_bode.png",
+    "fig_3_7_position_root_locus_high.png",
+    "fig_3_8_position_root_locus_low.png",
+    "position_bode.png",
+    "fig_3_14_ema_compliance.png",
+    "fig_3_15_ema_stiffness.png",
+    "fig_3_16_ema_torque_step.png",
+    "fig_3_17_ema_command_step.png",
+    "fig_3_19_ema_stiffness_mechanical_mode.png",
+    "fig_3_20_ema_torque_step_mechanical_mode.png",
+    "fig_3_21_ema_command_step_mechanical_mode.png",
+    "fig_3_31_sha_stiffness.png",
+    "fig_3_32_ema_vs_sha_stiffness.png",
+}
+
 EXPECTED_FIGURES = {
     "fig_2_3_vg_low.png",
     "fig_2_4_vg_medium.png",
@@ -116,15 +133,15 @@ EXPECTED_FIGURES = {
 
 
 @pytest.fixture(scope="module")
-def report_dir(tmp_path_factory, literature):
+def report_dir(tmp_path_factory, baseline):
     out = tmp_path_factory.mktemp("report") / "baseline"
-    write_report(literature, out)
+    write_report(baseline, out)
     return out
 
 
-def test_report_contents(report_dir, literature):
+def test_report_contents(report_dir):
     files = {p.name for p in report_dir.iterdir()}
-    assert files == EXPECTED_FIGURES | {"index.html", "summary.json"}
+    assert files == EXPECTED_FIGURES | ACTUATOR_FIGURES | {"index.html", "summary.json"}
     for name in EXPECTED_FIGURES:
         assert (report_dir / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     summary = json.loads((report_dir / "summary.json").read_text())
@@ -134,18 +151,23 @@ def test_report_contents(report_dir, literature):
     assert cases["binary_unsteady"]["divergence_speed"] == pytest.approx(173.5711, abs=1e-4)
     assert cases["design"]["reversal_speed"] == pytest.approx(137.044, abs=1e-3)
     assert cases["binary_no_aero_damping"]["crossings"][1]["kind"] == "recovery"
+    actuators = summary["actuators"]
+    assert actuators["loops"]["achieved"]["speed_bandwidth_hz"] == pytest.approx(15.0, rel=0.02)
+    at = actuators["stiffness_at_flutter"]
+    assert at["frequency_hz"] == pytest.approx(cases["design"]["flutter_frequency_hz"], rel=1e-12)
+    assert at["sha"]["phase_deg"] > 0  # the SHA damps the hinge at the flutter frequency
 
 
 def test_report_html_is_offline_and_shows_every_figure(report_dir):
     page = (report_dir / "index.html").read_text()
     assert "http://" not in page and "https://" not in page
-    for name in EXPECTED_FIGURES:
+    for name in EXPECTED_FIGURES | ACTUATOR_FIGURES:
         assert f'src="{name}"' in page
     assert "<table>" in page and "flutter speed [m/s]" in page
 
 
-def test_report_is_reproducible(report_dir, literature, tmp_path):
-    again = write_report(literature, tmp_path / "again")
+def test_report_is_reproducible(report_dir, baseline, tmp_path):
+    again = write_report(baseline, tmp_path / "again")
     assert (again / "summary.json").read_text() == (report_dir / "summary.json").read_text()
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import typing
 
 import pytest
 
@@ -133,10 +134,19 @@ def test_with_values_round_trips(literature):
 
 
 def test_readme_documents_every_design_key():
-    from aselin.design import SECTIONS
+    from aselin.design import SECTIONS, _section_type
 
     readme = (DESIGNS.parent / "README.md").read_text(encoding="utf-8")
-    for section, (cls, _) in SECTIONS.items():
-        assert f"**[{section}]**" in readme
+
+    def check(name, cls):
+        assert f"**[{name}]**" in readme
+        hints = typing.get_type_hints(cls)
         for f in dataclasses.fields(cls):
-            assert f"| `{f.name}` | {f.metadata['unit']} |" in readme, f"{section}.{f.name}"
+            sub = _section_type(hints[f.name])
+            if sub is not None:
+                check(f"{name}.{f.name}", sub)
+            else:
+                assert f"| `{f.name}` | {f.metadata['unit']} |" in readme, f"{name}.{f.name}"
+
+    for section, (cls, _) in SECTIONS.items():
+        check(section, cls)

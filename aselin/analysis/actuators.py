@@ -135,8 +135,13 @@ class StepResponse:
 
 
 def step_responses(
-    design: Design, input_name: Literal["beta_cmd", "T_ext"], t_end: float = 0.6, *, rigid_ema: bool = False,
-    actuators: tuple[Kind, ...] = ("ema",), n: int = 3001,
+    design: Design,
+    input_name: Literal["beta_cmd", "T_ext"],
+    t_end: float = 0.6,
+    *,
+    rigid_ema: bool = False,
+    actuators: tuple[Kind, ...] = ("ema",),
+    n: int = 3001,
 ) -> StepResponse:
     """Unit-step responses of beta_act to ``beta_cmd`` (1 rad) or ``T_ext`` (1 N m)."""
     t = np.linspace(0.0, t_end, n)
@@ -200,10 +205,10 @@ class RootLocus:
     zeros: np.ndarray  # complex [1/s]
     design_poles: np.ndarray  # closed-loop poles at k = 1
 
-    def plot(self, ax: Axes | None = None, *, xlim=None, ylim=None):
+    def plot(self, ax: Axes | None = None, *, xlim=None, ylim=None, title_suffix: str = ""):
         from aselin.plots.actuators import plot_root_locus
 
-        return plot_root_locus(self, ax=ax, xlim=xlim, ylim=ylim)
+        return plot_root_locus(self, ax=ax, xlim=xlim, ylim=ylim, title_suffix=title_suffix)
 
 
 def _root_locus(name: str, open_loop: control.StateSpace) -> RootLocus:

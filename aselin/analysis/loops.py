@@ -12,13 +12,13 @@ NLP, in the logarithms of the gains and of two crossover frequencies:
   |L(j w_c)|^2 = 1,  Re L(j w_c) >= -cos(PM)                    phase-margin floor, each loop
   |1 + L(j w_k)|^2 >= 1/Ms^2 on a frequency grid                 sensitivity peak, each loop,
                                                                   first mechanical mode included
+  |T(j w_k)|^2 >= 1/2 on the grid below each bandwidth           the bandwidth is the first crossing
   maximise the speed-loop integral gain (stiffness against slow hinge moments).
 Every achieved figure is then measured independently on python-control models.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 from dataclasses import dataclass
 from typing import Any
@@ -93,14 +93,27 @@ class _CasADi:
 
 
 def plant_response(plant: control.StateSpace, w: Any, xp: Any = _NumPy) -> tuple[Cx, Cx]:
-    """(omega_m / i_cmd, beta_act / i_cmd) at s = jw, by the real block solve of (jwI - A) X = B."""
-    a, b, c = plant.A, plant.B, plant.C
+    """(omega_m / i_cmd, beta_act / i_cmd) at s = jw, by the real block solve of (jwI - A) X = B.
+
+    The plant is balanced first (its states span 1 to 1e7 in scale); a numeric frequency is
+    solved by LAPACK whatever the namespace, so only a symbolic one goes through CasADi.
+    """
+    a, b, c = _balanced(plant)
+    if isinstance(w, int | float | np.floating):
+        xp = _NumPy
     n = a.shape[0]
     eye = np.eye(n)
     m = xp.block([[-a, -w * eye], [w * eye, -a]])
     x = xp.solve(m, np.vstack([b, np.zeros_like(b)]))
     re, im = c @ x[:n, :], c @ x[n:, :]
     return Cx(re[0, 0], im[0, 0]), Cx(re[1, 0], im[1, 0])
+
+
+def _balanced(plant: control.StateSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(D^-1 A D, D^-1 B, C D) with D from LAPACK's balancing of A (a similarity: same response)."""
+    a, b, c = np.asarray(plant.A), np.asarray(plant.B), np.asarray(plant.C)
+    _, (scale, _) = scipy.linalg.matrix_balance(a, permute=False, separate=True)
+    return a * (1.0 / scale)[:, None] * scale[None, :], b / scale[:, None], c * scale[None, :]
 
 
 @dataclass(frozen=True)
@@ -113,8 +126,12 @@ class Loops:
     position_closed: Cx
 
 
-def loops_at(plant: control.StateSpace, n: float, kp: Any, ki: Any, kpp: Any, w: Any, xp: Any = _NumPy) -> Loops:
-    """L_s = C_s G_w, T_s = L_s/(1+L_s); L_p = N Kpp G_b C_s/(1 + C_s G_w), T_p = L_p/(1+L_p)."""
+def loops_at(plant: control.StateSpace, n: float, gains: tuple[Any, Any, Any], w: Any, xp: Any = _NumPy) -> Loops:
+    """L_s = C_s G_w, T_s = L_s/(1+L_s); L_p = N Kpp G_b C_s/(1 + C_s G_w), T_p = L_p/(1+L_p).
+
+    ``gains`` = (Kp, Ki, Kpp), floats or CasADi expressions.
+    """
+    kp, ki, kpp = gains
     g_w, g_b = plant_response(plant, w, xp)
     c_s = Cx(kp, -ki / w)  # Kp + Ki/(jw)
     l_s = c_s * g_w
@@ -215,9 +232,7 @@ def without_unobservable_rest(sys: control.StateSpace, rtol: float = 1e-9) -> co
     if null.shape[1] == 0:
         return sys
     q = scipy.linalg.null_space(null.T)
-    return control.ss(
-        q.T @ a @ q, q.T @ b, c @ q, d, inputs=sys.input_labels, outputs=sys.output_labels, name=sys.name
-    )
+    return control.ss(q.T @ a @ q, q.T @ b, c @ q, d, inputs=sys.input_labels, outputs=sys.output_labels, name=sys.name)
 
 
 def loop_models(ema: Ema, gains: EmaGains, load_inertia: float) -> LoopModels:
@@ -270,23 +285,26 @@ def measure(models: LoopModels) -> LoopFigures:
 
 @dataclass(frozen=True)
 class _Problem:
-    """The NLP's functions of z = log(Kp, Ki, Kpp, w_cs, w_cp), for CasADi or NumPy."""
+    """The NLP's functions of z = log(Kp, Ki, Kpp, w_cs, w_cp) and of the speed-loop
+    bandwidth w_bs [rad/s], a parameter so that one solver serves every bandwidth tried."""
 
     plant: control.StateSpace
     n: float
     targets: EmaTargets
 
-    def constraints(self, z: Any, xp: Any) -> tuple[list[Any], list[Any]]:
+    def constraints(self, z: Any, wbs: Any, xp: Any) -> tuple[list[Any], list[Any]]:
         """(equalities == 0, inequalities >= 0)."""
-        exp = ca.exp if xp is _CasADi else np.exp
+        casadi = xp is _CasADi
+        exp = ca.exp if casadi else np.exp
         kp, ki, kpp, wcs, wcp = (exp(z[i]) for i in range(5))
+        gains = (kp, ki, kpp)
         t = self.targets
-        wbs, wbp = 2 * np.pi * t.speed_bandwidth_hz, 2 * np.pi * t.position_bandwidth_hz
+        wbp = 2 * np.pi * t.position_bandwidth_hz
         cos_pm = float(np.cos(np.radians(t.phase_margin_deg)))
-        at_bs = loops_at(self.plant, self.n, kp, ki, kpp, wbs, xp)
-        at_bp = loops_at(self.plant, self.n, kp, ki, kpp, wbp, xp)
-        at_cs = loops_at(self.plant, self.n, kp, ki, kpp, wcs, xp)
-        at_cp = loops_at(self.plant, self.n, kp, ki, kpp, wcp, xp)
+        at_bs = loops_at(self.plant, self.n, gains, wbs, xp)
+        at_bp = loops_at(self.plant, self.n, gains, wbp, xp)
+        at_cs = loops_at(self.plant, self.n, gains, wcs, xp)
+        at_cp = loops_at(self.plant, self.n, gains, wcp, xp)
         eq = [
             at_bs.speed_closed.abs2() - 0.5,
             at_bp.position_closed.abs2() - 0.5,
@@ -295,59 +313,90 @@ class _Problem:
         ]
         ineq = [at_cs.speed_open.re + cos_pm, at_cp.position_open.re + cos_pm]
         floor = 1.0 / t.max_sensitivity**2
+        below = ca.if_else if casadi else (lambda c, a, b: a if c else b)
         for w in GRID:
-            at = loops_at(self.plant, self.n, kp, ki, kpp, float(w), xp)
+            at = loops_at(self.plant, self.n, gains, float(w), xp)
             ineq.append((1.0 + at.speed_open).abs2() - floor)
             ineq.append((1.0 + at.position_open).abs2() - floor)
+            # The bandwidth is the *first* -3 dB crossing: no dip below it at lower frequencies
+            # (the drive-train antiresonance would otherwise pass for the bandwidth).
+            ineq.append(below(w < 0.98 * wbs, at.speed_closed.abs2() - 0.5, 1.0))
+            if w < 0.98 * wbp:
+                ineq.append(at.position_closed.abs2() - 0.5)
         return eq, ineq
 
-    def start(self, ema: Ema, load_inertia: float) -> np.ndarray:
-        """Rigid-body first guess: speed loop K_t Kp / J_tot = w_bs, PI zero at w_bs / 4."""
+    def starts(self, ema: Ema, load_inertia: float, wbs: float) -> list[np.ndarray]:
+        """Rigid-body first guesses: speed loop K_t Kp / J_tot = w_bs, the PI zero a factor 2-8
+        below it, crossovers near the bandwidths. The NLP is not convex; IPOPT may call a start
+        locally infeasible, so a target is declared infeasible only if every start fails."""
         j_tot = ema.rotor_inertia + load_inertia / ema.reduction**2
-        wbs, wbp = 2 * np.pi * self.targets.speed_bandwidth_hz, 2 * np.pi * self.targets.position_bandwidth_hz
+        wbp = 2 * np.pi * self.targets.position_bandwidth_hz
         kp = wbs * j_tot / ema.torque_constant
-        return np.log([kp, kp * wbs / 4, wbp, wbs / 1.3, wbp / 1.3])
+        return [
+            np.log([kp * gain, kp * gain * wbs / ratio, wbp, wbs / 1.3, wbp / 1.3])
+            for ratio in (4.0, 2.0, 8.0)
+            for gain in (1.0, 0.6)
+        ]
 
 
-def _solve(problem: _Problem, x0: np.ndarray) -> tuple[np.ndarray, str, int, bool]:
+@dataclass(frozen=True)
+class _Solver:
+    problem: _Problem
+    nlp: Any  # casadi.Function
+    n_eq: int
+    n_ineq: int
+
+
+@functools.lru_cache(maxsize=8)
+def _solver(problem: _Problem) -> _Solver:
     z = ca.SX.sym("z", 5)
-    eq, ineq = problem.constraints(z, _CasADi)
-    g = ca.vertcat(*eq, *ineq)
-    n_eq = len(eq)
-    lbg = np.zeros(g.shape[0])
-    ubg = np.concatenate([np.zeros(n_eq), np.full(len(ineq), np.inf)])
-    t = problem.targets
-    wbs, wbp = 2 * np.pi * t.speed_bandwidth_hz, 2 * np.pi * t.position_bandwidth_hz
+    wbs = ca.SX.sym("w_bs")
+    eq, ineq = problem.constraints(z, wbs, _CasADi)
+    nlp = ca.nlpsol(
+        "loops",
+        "ipopt",
+        {"x": z, "p": wbs, "f": -z[1], "g": ca.vertcat(*eq, *ineq)},
+        {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-9, "ipopt.max_iter": 150},
+    )
+    return _Solver(problem, nlp, len(eq), len(ineq))
+
+
+def _solve(
+    problem: _Problem, ema: Ema, load_inertia: float, speed_bandwidth_hz: float
+) -> tuple[np.ndarray, str, int, bool]:
+    """The NLP from each first guess in turn: the first success, or the last failure."""
+    solver = _solver(problem)
+    wbs = 2 * np.pi * speed_bandwidth_hz
+    wbp = 2 * np.pi * problem.targets.position_bandwidth_hz
+    lbg = np.zeros(solver.n_eq + solver.n_ineq)
+    ubg = np.concatenate([np.zeros(solver.n_eq), np.full(solver.n_ineq, np.inf)])
     # Crossovers kept near their bandwidths so that each is the loop's gain crossover.
     lbx = np.array([-np.inf, -np.inf, -np.inf, np.log(0.3 * wbs), np.log(0.3 * wbp)])
     ubx = np.array([np.inf, np.inf, np.inf, np.log(1.5 * wbs), np.log(1.5 * wbp)])
-    solver = ca.nlpsol(
-        "loops",
-        "ipopt",
-        {"x": z, "f": -z[1], "g": g},
-        {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-9, "ipopt.max_iter": 500},
-    )
-    sol = solver(x0=x0, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
-    stats = solver.stats()
-    return np.array(sol["x"]).ravel(), str(stats["return_status"]), int(stats["iter_count"]), bool(stats["success"])
-
-
-def _best_speed_bandwidth(problem: _Problem, ema: Ema, load_inertia: float) -> float:
-    """Largest speed-loop bandwidth [Hz] the PM and sensitivity floors allow (speed loop alone)."""
-    best = 0.0
-    for f in np.geomspace(problem.targets.speed_bandwidth_hz, 1e-2, 60):
-        if f <= problem.targets.position_bandwidth_hz:
+    iterations = 0
+    for x0 in problem.starts(ema, load_inertia, wbs):
+        sol = solver.nlp(x0=x0, p=wbs, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
+        stats = solver.nlp.stats()
+        iterations += int(stats["iter_count"])
+        if stats["success"]:
             break
-        trial = _Problem(problem.plant, problem.n, _replace_targets(problem.targets, speed_bandwidth_hz=float(f)))
-        _, _, _, ok = _solve(trial, trial.start(ema, load_inertia))
-        if ok:
-            best = float(f)
-            break
-    return best
+    return np.array(sol["x"]).ravel(), str(stats["return_status"]), iterations, bool(stats["success"])
 
 
-def _replace_targets(t: EmaTargets, **changes: float) -> EmaTargets:
-    return dataclasses.replace(t, **changes)
+def _best_speed_bandwidth(problem: _Problem, ema: Ema, load_inertia: float) -> float | None:
+    """Largest speed-loop bandwidth [Hz] the other targets allow, by bisection in log f between
+    a feasible bandwidth and the infeasible target (None if none above the position loop's)."""
+
+    def feasible(f: float) -> bool:
+        return _solve(problem, ema, load_inertia, f)[3]
+
+    low, high = 1.5 * problem.targets.position_bandwidth_hz, problem.targets.speed_bandwidth_hz
+    if low >= high or not feasible(low):
+        return None
+    for _ in range(7):  # 2 % on the bandwidth for a factor-of-ten bracket
+        mid = float(np.sqrt(low * high))
+        low, high = (mid, high) if feasible(mid) else (low, mid)
+    return low
 
 
 @functools.lru_cache(maxsize=32)
@@ -359,14 +408,15 @@ def _design(ema: Ema, load_inertia: float) -> LoopDesign:
         return LoopDesign(gains, None, measure(models), None, "given", 0)
     plant = bench_plant(ema, load_inertia)
     problem = _Problem(plant, ema.reduction, targets)
-    z, status, iterations, ok = _solve(problem, problem.start(ema, load_inertia))
+    z, status, iterations, ok = _solve(problem, ema, load_inertia, targets.speed_bandwidth_hz)
     if not ok:
         best = _best_speed_bandwidth(problem, ema, load_inertia)
-        if best < targets.speed_bandwidth_hz:
+        if best is None or best < targets.speed_bandwidth_hz:
+            achievable = "none above the position loop's" if best is None else f"about {best:.3g} Hz"
             raise DesignError(
                 "ema.targets.speed_bandwidth_hz",
                 f"got {targets.speed_bandwidth_hz}, cannot be met with phase margin >= {targets.phase_margin_deg} deg "
-                f"and sensitivity peak <= {targets.max_sensitivity}: the best achievable is about {best:.3g} Hz",
+                f"and sensitivity peak <= {targets.max_sensitivity}: the best achievable is {achievable}",
             )
         raise DesignError(
             "ema.targets.position_bandwidth_hz",
@@ -383,9 +433,9 @@ def _predicted(problem: _Problem, z: np.ndarray) -> LoopFigures:
     """The figures at the NLP's solution, read off its own expressions."""
     kp, ki, kpp, wcs, wcp = np.exp(z)
     t = problem.targets
-    at_cs = loops_at(problem.plant, problem.n, kp, ki, kpp, wcs)
-    at_cp = loops_at(problem.plant, problem.n, kp, ki, kpp, wcp)
-    sens = [1.0 / np.sqrt((1.0 + loops_at(problem.plant, problem.n, kp, ki, kpp, w).speed_open).abs2()) for w in GRID]
+    at_cs = loops_at(problem.plant, problem.n, (kp, ki, kpp), wcs)
+    at_cp = loops_at(problem.plant, problem.n, (kp, ki, kpp), wcp)
+    sens = [1.0 / np.sqrt((1.0 + loops_at(problem.plant, problem.n, (kp, ki, kpp), w).speed_open).abs2()) for w in GRID]
     return LoopFigures(
         speed_bandwidth_hz=t.speed_bandwidth_hz,
         position_bandwidth_hz=t.position_bandwidth_hz,

@@ -94,8 +94,14 @@ def close_output_node(drive: control.StateSpace, inertia: float, name: str) -> c
     c_new = np.zeros((1, n + 1))
     c_new[0, n] = 1.0
     return control.ss(
-        a_new, b_new, c_new, np.zeros((1, 2)), inputs=["beta_cmd", "T_ext"], outputs=["beta_act"],
-        states=[*drive.state_labels, "beta_act"], name=name,
+        a_new,
+        b_new,
+        c_new,
+        np.zeros((1, 2)),
+        inputs=["beta_cmd", "T_ext"],
+        outputs=["beta_act"],
+        states=[*drive.state_labels, "beta_act"],
+        name=name,
     )
 
 

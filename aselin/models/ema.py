@@ -73,7 +73,13 @@ def ema_mechanics(ema: Ema) -> control.StateSpace:
     c_mat = np.vstack([t_row, np.eye(ns)[1], current])
     d_mat = np.vstack([t_in, np.zeros(3), current_in])
     return control.ss(
-        a, b, c_mat, d_mat, inputs=["i_cmd", *NODE_INPUTS], outputs=["T_act", "omega_m", "i"], states=states,
+        a,
+        b,
+        c_mat,
+        d_mat,
+        inputs=["i_cmd", *NODE_INPUTS],
+        outputs=["T_act", "omega_m", "i"],
+        states=states,
         name="ema_mechanics",
     )
 
@@ -81,8 +87,14 @@ def ema_mechanics(ema: Ema) -> control.StateSpace:
 def speed_controller(gains: EmaGains) -> control.StateSpace:
     """PI on the motor speed error ``e_omega`` [rad/s] -> ``i_cmd`` [A]; state its integral."""
     return control.ss(
-        [[0.0]], [[1.0]], [[gains.speed_ki]], [[gains.speed_kp]], inputs="e_omega", outputs="i_cmd",
-        states="speed_integral", name="speed_pi",
+        [[0.0]],
+        [[1.0]],
+        [[gains.speed_ki]],
+        [[gains.speed_kp]],
+        inputs="e_omega",
+        outputs="i_cmd",
+        states="speed_integral",
+        name="speed_pi",
     )
 
 

@@ -52,6 +52,12 @@ def sha_drive(sha: Sha) -> control.StateSpace:
     b[2, 2] = -ar / cap / mpa
     c = np.array([[0.0, 0.0, ar * mpa], [1.0, 0.0, 0.0]])
     return control.ss(
-        a, b, c, np.zeros((2, 3)), inputs=["beta_cmd", *NODE_INPUTS], outputs=["T_act", "x_v"],
-        states=["x_v", "x_v_dot", "p_load"], name="sha",
+        a,
+        b,
+        c,
+        np.zeros((2, 3)),
+        inputs=["beta_cmd", *NODE_INPUTS],
+        outputs=["T_act", "x_v"],
+        states=["x_v", "x_v_dot", "p_load"],
+        name="sha",
     )

@@ -29,3 +29,28 @@ def finish(ax: Axes, xlabel: str, ylabel: str, title: str | None = None) -> None
     if title:
         ax.set_title(title)
     ax.grid(True, alpha=0.3)
+
+
+# One colour per actuator across the whole report.
+ACTUATOR_COLORS = {
+    "spring": "tab:green",
+    "ema": "tab:blue",
+    "ema without mechanical mode": "tab:cyan",
+    "sha": "tab:red",
+}
+
+
+def actuator_color(label: str) -> str:
+    return ACTUATOR_COLORS.get(label, "tab:gray")
+
+
+ACTUATOR_NAMES = {
+    "spring": "spring (literature)",
+    "ema": "EMA",
+    "ema without mechanical mode": "EMA, rigid drive train",
+    "sha": "SHA",
+}
+
+
+def actuator_name(label: str) -> str:
+    return ACTUATOR_NAMES.get(label, label)

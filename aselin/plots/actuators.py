@@ -1,0 +1,154 @@
+"""Plots of the stand-alone actuators: stiffness and compliance Bode, loop Bode, root loci, steps."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Literal
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from aselin.plots.style import actuator_color, actuator_name, axes_or_new, finish
+
+if TYPE_CHECKING:
+    from aselin.analysis.actuators import LoopResponse, RootLocus, StepResponse, StiffnessResult
+
+FREQ_LABEL = "frequency f [Hz]"
+
+
+def _bode_axes(axes) -> tuple[Figure, np.ndarray]:
+    if axes is not None:
+        return axes[0].figure, axes
+    fig, axes = plt.subplots(2, 1, figsize=(7.0, 6.5), sharex=True, layout="constrained")
+    return fig, axes
+
+
+def plot_stiffness(
+    result: StiffnessResult,
+    axes=None,
+    *,
+    compliance: bool = False,
+    marks: dict[str, float] | None = None,
+    title: str | None = None,
+) -> tuple[Figure, np.ndarray]:
+    """Magnitude and phase of S = T/beta (or of the compliance beta/T = 1/S) against frequency.
+
+    ``marks`` draws labelled vertical lines (name -> frequency [Hz]), e.g. the flutter frequency.
+    """
+    fig, axes = _bode_axes(axes)
+    f = result.frequency_hz
+    for label in result.labels:
+        s = result.curve(label)
+        value = 1.0 / s if compliance else s
+        color = actuator_color(label)
+        axes[0].loglog(f, np.abs(value), color=color, label=actuator_name(label))
+        axes[1].semilogx(f, np.degrees(np.angle(value)), color=color)
+    for name, freq in (marks or {}).items():
+        for ax in axes:
+            ax.axvline(freq, color="0.35", ls="--", lw=0.9)
+        axes[0].annotate(
+            name,
+            (freq, 1.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(3, -12),
+            textcoords="offset points",
+            fontsize=8,
+        )
+    axes[1].axhline(0.0, color="0.3", lw=0.8)
+    if compliance:
+        finish(axes[0], "", "|β/T| [rad/(N m)]", title or "Compliance β/T of the actuator (β_cmd = 0)")
+        finish(axes[1], FREQ_LABEL, "phase of β/T [deg]")
+    else:
+        finish(axes[0], "", "|S| = |T/β| [N m/rad]", title or "Dynamic stiffness S = T/β (β_cmd = 0)")
+        finish(axes[1], FREQ_LABEL, "phase of S [deg]")
+        axes[1].text(
+            0.01,
+            0.03,
+            "phase < 0: lag, the actuator feeds energy into a hinge oscillation",
+            transform=axes[1].transAxes,
+            fontsize=8,
+            color="0.3",
+        )
+    axes[1].set_yticks(np.arange(-180, 181, 45))
+    axes[0].legend(fontsize=8)
+    return fig, axes
+
+
+def plot_step(result: StepResponse, ax: Axes | None = None, *, title: str | None = None) -> tuple[Figure, Axes]:
+    """beta_act after a unit step of beta_cmd [rad] or T_ext [N m]."""
+    fig, ax = axes_or_new(ax)
+    torque = result.input_name == "T_ext"
+    scale, unit = (1e6, "µrad per N m") if torque else (1.0, "rad per rad")
+    for label, beta in zip(result.labels, result.beta, strict=True):
+        ax.plot(result.t, beta * scale, color=actuator_color(label), label=actuator_name(label))
+    if not torque:
+        ax.axhline(1.0, color="0.3", lw=0.8, ls=":")
+    default = "Position response to a unit torque step" if torque else "Position response to a unit command step"
+    finish(ax, "time t [s]", f"β_act [{unit}]", title or default + " (surface inertia as load)")
+    ax.legend(fontsize=8)
+    return fig, ax
+
+
+def plot_loop_bode(result: LoopResponse, loop: Literal["speed", "position"]) -> tuple[Figure, np.ndarray]:
+    """Open loop L and closed loop T of one EMA loop, with the phase margin marked."""
+    fig, axes = _bode_axes(None)
+    f = result.frequency_hz
+    open_, closed = (
+        (result.speed_open, result.speed_closed) if loop == "speed" else (result.position_open, result.position_closed)
+    )
+    pm = result.speed_phase_margin_deg if loop == "speed" else result.position_phase_margin_deg
+    axes[0].semilogx(f, 20 * np.log10(np.abs(open_)), color="tab:blue", label="open loop L")
+    axes[0].semilogx(f, 20 * np.log10(np.abs(closed)), color="tab:orange", label="closed loop T")
+    axes[0].axhline(0.0, color="0.3", lw=0.8)
+    axes[0].axhline(-3.0, color="tab:orange", lw=0.8, ls=":")
+    phase = np.degrees(np.unwrap(np.angle(open_)))
+    # Show the open-loop phase on the branch that starts between -360 and 0 degrees.
+    phase -= 360.0 * np.floor(phase[0] / 360.0 + 1.0) if phase[0] > 0 else 0.0
+    axes[1].semilogx(f, phase, color="tab:blue", label="open loop L")
+    axes[1].semilogx(f, np.degrees(np.angle(closed)), color="tab:orange", label="closed loop T")
+    axes[1].axhline(-180.0, color="0.3", lw=0.8)
+    crossing = int(np.argmin(np.abs(np.abs(open_) - 1.0)))
+    axes[1].annotate(
+        f"phase margin {pm:.1f}°",
+        (f[crossing], phase[crossing]),
+        xytext=(10, 10),
+        textcoords="offset points",
+        fontsize=8,
+        arrowprops={"arrowstyle": "->", "lw": 0.8},
+    )
+    finish(axes[0], "", "magnitude [dB]", f"Bode of the {loop} loop")
+    finish(axes[1], FREQ_LABEL, "phase [deg]")
+    axes[0].legend(fontsize=8)
+    return fig, axes
+
+
+def plot_root_locus(
+    result: RootLocus, ax: Axes | None = None, *, xlim=None, ylim=None, title_suffix: str = ""
+) -> tuple[Figure, Axes]:
+    """Closed-loop poles as the loop gain is scaled by k (colour: log10 k), design poles at k = 1."""
+    fig, ax = axes_or_new(ax, figsize=(7.0, 5.0))
+    k = np.broadcast_to(result.gains[:, None], result.loci.shape)
+    positive = k > 0
+    points = ax.scatter(
+        result.loci.real[positive],
+        result.loci.imag[positive],
+        c=np.log10(k[positive]),
+        cmap="viridis",
+        s=3,
+        linewidths=0,
+    )
+    ax.plot(result.open_poles.real, result.open_poles.imag, "kx", ms=8, label="open-loop poles (k = 0)")
+    if result.zeros.size:
+        ax.plot(result.zeros.real, result.zeros.imag, "o", mfc="none", mec="k", ms=8, label="open-loop zeros")
+    ax.plot(result.design_poles.real, result.design_poles.imag, "s", color="tab:red", ms=6, label="design (k = 1)")
+    ax.axvline(0.0, color="0.3", lw=0.8)
+    ax.axhline(0.0, color="0.3", lw=0.5)
+    if xlim is not None:
+        ax.set_xlim(*xlim)
+    if ylim is not None:
+        ax.set_ylim(*ylim)
+    fig.colorbar(points, ax=ax, label="log10 k (gain multiplier)")
+    finish(ax, "Re s [1/s]", "Im s [rad/s]", f"Root locus of the {result.name} loop{title_suffix}")
+    ax.legend(fontsize=8, loc="best")
+    return fig, ax

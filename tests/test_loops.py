@@ -1,0 +1,149 @@
+"""Loop design: the CasADi solution meets its targets when python-control checks it."""
+
+from __future__ import annotations
+
+import json
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from aselin import DesignError, load_design
+from aselin.analysis.loops import _CasADi, _NumPy, _Problem, bench_plant, design_loops, surface_inertia
+from aselin.cli import main
+
+from .conftest import DESIGNS
+
+BASELINE = DESIGNS / "baseline.toml"
+
+
+def test_designed_gains_meet_their_targets_within_2_percent(baseline):
+    r = design_loops(baseline)
+    t, a = r.targets, r.achieved
+    assert r.solver_status in {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
+    assert a.speed_bandwidth_hz == pytest.approx(t.speed_bandwidth_hz, rel=0.02)
+    assert a.position_bandwidth_hz == pytest.approx(t.position_bandwidth_hz, rel=0.02)
+    assert a.speed_phase_margin_deg >= 0.98 * t.phase_margin_deg
+    assert a.position_phase_margin_deg >= 0.98 * t.phase_margin_deg
+    assert a.speed_max_sensitivity <= 1.02 * t.max_sensitivity
+    assert a.closed_loop_min_damping > 0  # every closed-loop pole of the loaded EMA is stable
+
+
+def test_nlp_and_python_control_agree_on_the_margins(baseline):
+    # Two methods for the same figure: the NLP's own expression at its crossover, and
+    # python-control's margin() on the assembled StateSpace.
+    r = design_loops(baseline)
+    assert r.predicted.speed_phase_margin_deg == pytest.approx(r.achieved.speed_phase_margin_deg, abs=0.05)
+    assert r.predicted.position_phase_margin_deg == pytest.approx(r.achieved.position_phase_margin_deg, abs=0.05)
+    assert r.predicted.speed_max_sensitivity == pytest.approx(r.achieved.speed_max_sensitivity, rel=1e-3)
+
+
+def test_casadi_gradients_match_finite_differences(baseline):
+    ema, load = baseline.ema, surface_inertia(baseline)
+    problem = _Problem(bench_plant(ema, load), ema.reduction, ema.targets)
+    wbs = 2 * np.pi * ema.targets.speed_bandwidth_hz
+    z0 = problem.starts(ema, load, wbs)[0] + np.array([0.1, -0.2, 0.05, 0.02, -0.03])
+    z = ca.SX.sym("z", 5)
+    eq, ineq = problem.constraints(z, wbs, _CasADi)
+    g = ca.vertcat(*eq, *ineq)
+    jac = np.array(ca.Function("constraint_jacobian", [z], [ca.jacobian(g, z)])(z0))
+    value = np.array(ca.Function("constraints", [z], [g])(z0)).ravel()
+
+    def numeric(zz):
+        e, i = problem.constraints(zz, wbs, _NumPy)
+        return np.array([*e, *i], dtype=float)
+
+    np.testing.assert_allclose(numeric(z0), value, rtol=1e-10, atol=1e-12)  # same equations, both namespaces
+    h = 1e-6
+    fd = np.column_stack([(numeric(z0 + h * e) - numeric(z0 - h * e)) / (2 * h) for e in np.eye(5)])
+    # Central differences carry a truncation error ~h^2 (relative) and a round-off error
+    # ~eps |g| / h (absolute): allow both, no more.
+    roundoff = 1e-8 * (1.0 + np.abs(value))[:, None]
+    assert np.all(np.abs(jac - fd) <= 1e-5 * np.abs(jac) + roundoff)
+
+
+@pytest.mark.slow
+def test_infeasible_target_names_it_and_the_best_achievable():
+    # A speed loop faster than the drive-train antiresonance (~35 Hz) cannot have its first -3 dB
+    # crossing there with 45 deg of phase margin.
+    design = load_design(BASELINE, {"ema.targets.speed_bandwidth_hz": 60.0})
+    with pytest.raises(DesignError) as info:
+        design_loops(design)
+    message = str(info.value)
+    assert info.value.key == "ema.targets.speed_bandwidth_hz"
+    assert "got 60.0, cannot be met" in message
+    best = float(message.rsplit("about ", 1)[1].split(" Hz", maxsplit=1)[0])
+    assert 15.0 < best < 35.0
+    # ... and the best achievable is indeed achievable.
+    achieved = design_loops(load_design(BASELINE, {"ema.targets.speed_bandwidth_hz": 0.97 * best})).achieved
+    assert achieved.speed_bandwidth_hz == pytest.approx(0.97 * best, rel=0.02)
+
+
+def test_given_gains_are_checked_not_designed(baseline, tmp_path):
+    designed = design_loops(baseline)
+    g = designed.gains
+    with pytest.raises(DesignError, match=r"ema\.targets: expected exactly one of"):
+        load_design(  # targets and gains both present
+            BASELINE,
+            {
+                "ema.gains.speed_kp": g.speed_kp,
+                "ema.gains.speed_ki": g.speed_ki,
+                "ema.gains.position_kp": g.position_kp,
+            },
+        )
+    text = BASELINE.read_text().split("[ema.targets]")
+    rest = text[1].split("\n[sha]")[1]
+    gains_table = (
+        f"[ema.gains]\nspeed_kp = {g.speed_kp!r}\nspeed_ki = {g.speed_ki!r}\nposition_kp = {g.position_kp!r}\n"
+    )
+    path = tmp_path / "given.toml"
+    path.write_text(text[0] + gains_table + "\n[sha]" + rest)
+    r = design_loops(load_design(path))
+    assert r.solver_status == "given"
+    assert r.targets is None and r.predicted is None
+    assert r.achieved == designed.achieved
+
+
+def test_first_order_current_loop_needs_its_bandwidth(tmp_path):
+    text = BASELINE.read_text().replace("current_bandwidth_hz = 500.0", "")
+    (tmp_path / "d.toml").write_text(text)
+    with pytest.raises(DesignError, match=r"ema\.current_bandwidth_hz: missing"):
+        load_design(tmp_path / "d.toml")
+
+
+def test_ideal_current_loop_designs_too(baseline):
+    r = design_loops(baseline.with_values({"ema.current_loop": "ideal"}))
+    assert r.achieved.speed_bandwidth_hz == pytest.approx(15.0, rel=0.02)
+
+
+def test_loops_json_contract(capsys):
+    assert main(["loops", str(BASELINE), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) == {"gains", "targets", "achieved", "solver"}
+    assert set(out["gains"]) == {"speed_kp", "speed_ki", "position_kp"}
+    assert set(out["achieved"]) == {
+        "speed_bandwidth_hz",
+        "position_bandwidth_hz",
+        "speed_phase_margin_deg",
+        "position_phase_margin_deg",
+        "closed_loop_min_damping",
+    }
+    assert set(out["solver"]) == {"status", "iterations"}
+    assert out["targets"]["speed_bandwidth_hz"] == 15.0
+
+
+def test_loops_table_and_missing_ema(capsys):
+    assert main(["loops", str(BASELINE)]) == 0
+    assert "speed-loop bandwidth" in capsys.readouterr().out
+    assert main(["loops", str(DESIGNS / "literature.toml")]) == 2
+    assert "ema: missing" in capsys.readouterr().err
+
+
+def test_stiffness_cli(capsys):
+    assert main(["stiffness", str(BASELINE), "--json", "--actuator", "ema"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) == {"frequency_hz", "ema"}
+    assert len(out["frequency_hz"]) == len(out["ema"]["magnitude"]) == len(out["ema"]["phase_deg"])
+    assert main(["stiffness", str(BASELINE)]) == 0
+    text = capsys.readouterr().out
+    assert "ema" in text and "sha" in text
