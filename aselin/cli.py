@@ -30,15 +30,16 @@ def _fmt(value: float | None, unit: str, digits: int = 2) -> str:
     return "none in range" if value is None else f"{value:.{digits}f} {unit}"
 
 
-def flutter_table(result: FlutterResult, design: Design) -> str:
+def flutter_table(result: FlutterResult, design: Design, actuator: str | None = None) -> str:
     """The human-readable answer of ``aselin flutter``."""
     sw = design.sweep
     cs = design.control_surface
-    model = (
-        "binary bending-torsion model"
-        if cs is None
-        else f"3-DoF model, hinge spring k_beta = {cs.stiffness_per_span:g} N m/rad per m"
-    )
+    if cs is None:
+        model = "binary bending-torsion model"
+    elif actuator in (None, "spring"):
+        model = f"3-DoF model, hinge spring k_beta = {cs.stiffness_per_span:g} N m/rad per m"
+    else:
+        model = f"3-DoF model, surface driven by the {actuator.upper()}"
     lines = [
         f"{design.source or design.name}: {model}",
         f"sweep {sw.v_min:g} to {sw.v_max:g} m/s on {sw.n} speeds; crossings located to 1e-6 relative",
@@ -49,6 +50,17 @@ def flutter_table(result: FlutterResult, design: Design) -> str:
         "  reversal speed     "
         + ("no control surface" if cs is None else _fmt(result.reversal_speed, "m/s") + " (static, exact)"),
     ]
+    if result.unstable_at_start:
+        names = ", ".join(f"{p} ({result.mode_labels[p]})" for p in result.unstable_at_start)
+        lines.append(f"  WARNING: unstable already at {sw.v_min:g} m/s: mode {names}")
+    if design.envelope is not None:
+        clearance = 1.15 * design.envelope.dive_speed
+        verdict = (
+            "flutter free in range"
+            if result.flutter_speed is None
+            else f"margin {100 * (result.flutter_speed / clearance - 1):+.1f} %"
+        )
+        lines.append(f"  1.15 V_D           {clearance:.2f} m/s: {verdict}")
     if result.crossings:
         lines += ["", "  crossings", "    speed [m/s]  frequency [Hz]  mode            kind"]
         for c in result.crossings:
@@ -68,11 +80,41 @@ def _load(args: argparse.Namespace) -> Design:
 
 def _cmd_flutter(args: argparse.Namespace) -> int:
     design = _load(args)
-    result = flutter_sweep(design)
+    result = flutter_sweep(design, actuator=args.actuator)
     if args.json:
         print(json.dumps(result.to_json(), indent=2))
     else:
-        print(flutter_table(result, design))
+        print(flutter_table(result, design, args.actuator or design.actuator))
+    return 0
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from aselin.analysis.gust import gust_response
+
+    design = _load(args)
+    result = gust_response(
+        design,
+        args.speed,
+        actuator=args.actuator,
+        amplitude=args.gust_amplitude,
+        length=args.gust_length,
+        t_end=args.t_end,
+    )
+    if args.csv:
+        Path(args.csv).write_text(result.to_csv(), encoding="utf-8")
+    if args.json:
+        print(json.dumps(result.to_json()))
+    else:
+        p = result.peaks
+        print(
+            f"{design.source or design.name}: {result.actuator} hinge at V = {result.speed:g} m/s, "
+            f"1-cosine gust w_0 = {result.amplitude:g} m/s, L_g = {result.length:g} m, "
+            f"{result.t[-1]:g} s simulated (linear)\n"
+            f"  peak z_tip      {p.z_tip * 1e3:+.3f} mm (down)\n"
+            f"  peak theta_tip  {np.degrees(p.theta_tip):+.4f} deg (nose up)\n"
+            f"  peak beta       {np.degrees(p.beta):+.4f} deg (trailing edge down)"
+            + (f"\n  time histories written to {args.csv}" if args.csv else "")
+        )
     return 0
 
 
@@ -160,14 +202,32 @@ def _add_design_arguments(parser: argparse.ArgumentParser, sweep_flags: bool) ->
         parser.add_argument("--n", type=int, metavar="N", help="number of airspeeds on the grid")
 
 
+def _add_actuator_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--actuator", choices=["spring", "ema", "sha"], help="what holds the surface (default: [hinge] actuator)"
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="aselin", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("flutter", help="flutter, divergence and reversal speeds of a design")
     _add_design_arguments(p, sweep_flags=True)
+    _add_actuator_argument(p)
     p.add_argument("--json", action="store_true", help="print only JSON on stdout")
     p.set_defaults(run=_cmd_flutter)
+
+    p = sub.add_parser("simulate", help="linear response to the 1-cosine gust at one airspeed")
+    _add_design_arguments(p, sweep_flags=False)
+    p.add_argument("--speed", type=float, required=True, metavar="V", help="airspeed [m/s]")
+    _add_actuator_argument(p)
+    p.add_argument("--gust-amplitude", type=float, metavar="W", help="gust amplitude w_0 [m/s] (default: [gust])")
+    p.add_argument("--gust-length", type=float, metavar="L", help="gust length L_g [m] (default: [gust])")
+    p.add_argument("--t-end", type=float, metavar="T", help="simulated time [s] (default: max(5, 4 L_g/V))")
+    p.add_argument("--json", action="store_true", help="print only JSON on stdout")
+    p.add_argument("--csv", metavar="FILE", help="also write the time histories as CSV")
+    p.set_defaults(run=_cmd_simulate)
 
     p = sub.add_parser("loops", help="design (or check) the EMA speed and position loops")
     _add_design_arguments(p, sweep_flags=False)
@@ -192,6 +252,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.run(args)
     except DesignError as err:
+        if err.source is None:  # raised by an analysis, about the design as a whole
+            err = err.within(source=args.design)
         print(f"aselin: {err}", file=sys.stderr)
         return EXIT_DESIGN_ERROR
 

@@ -27,6 +27,9 @@ __all__ = [
     "Ema",
     "EmaGains",
     "EmaTargets",
+    "Envelope",
+    "Gust",
+    "Hinge",
     "Sha",
     "Sweep",
     "Wing",
@@ -210,6 +213,11 @@ class EmaTargets(_Section):
         "sensitivity peak allowed, 1/min(1+L) over frequency, both loops, mechanical mode included",
         positive,
     )
+    passive_above_hz: float = _spec(
+        "Hz",
+        "above this frequency the EMA's stiffness may not lag (arg S >= 0): no energy fed to wing modes",
+        positive,
+    )
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -285,6 +293,30 @@ class Sha(_Section):
     position_kp: float = _spec("1/rad", "position-loop gain: spool opening per rad of output error", positive)
 
 
+@dataclass(frozen=True)
+class Hinge(_Section):
+    """What holds the control surface on the wing."""
+
+    actuator: str = _spec(
+        "-", "'spring' (the literature hinge of [control_surface]), 'ema' or 'sha'", one_of("spring", "ema", "sha")
+    )
+
+
+@dataclass(frozen=True)
+class Envelope(_Section):
+    """Flight envelope: the flutter clearance is 1.15 V_D."""
+
+    dive_speed: float = _spec("m/s", "design dive speed V_D (equivalent airspeed at the design density)", positive)
+
+
+@dataclass(frozen=True)
+class Gust(_Section):
+    """The design 1-cosine gust, uniform over the span."""
+
+    amplitude: float = _spec("m/s", "peak vertical gust velocity w_0 (positive up)", nonnegative)
+    length: float = _spec("m", "gust length L_g; the gust lasts L_g / V", positive)
+
+
 # Section name -> (dataclass, required). The order is the order of the file and the README.
 SECTIONS: dict[str, tuple[type, bool]] = {
     "wing": (Wing, True),
@@ -293,6 +325,9 @@ SECTIONS: dict[str, tuple[type, bool]] = {
     "sweep": (Sweep, True),
     "ema": (Ema, False),
     "sha": (Sha, False),
+    "hinge": (Hinge, False),
+    "envelope": (Envelope, False),
+    "gust": (Gust, False),
 }
 
 
@@ -310,6 +345,9 @@ class Design:
     control_surface: ControlSurface | None = None
     ema: Ema | None = None
     sha: Sha | None = None
+    hinge: Hinge | None = None
+    envelope: Envelope | None = None
+    gust: Gust | None = None
     name: str = "design"
     source: str | None = None
 
@@ -318,6 +356,12 @@ class Design:
         for actuator in ("ema", "sha"):
             if cs is None and getattr(self, actuator) is not None:
                 raise DesignError(actuator, "expected a [control_surface] too: the surface is the actuator's load")
+        if self.hinge is not None:
+            if cs is None:
+                raise DesignError("hinge", "expected a [control_surface] too: [hinge] says what holds it")
+            kind = self.hinge.actuator
+            if kind != "spring" and getattr(self, kind) is None:
+                raise DesignError("hinge.actuator", f"got '{kind}', expected a [{kind}] section to describe it")
         if cs is None:
             return
         if self.aero.Mbetadot is None:
@@ -332,6 +376,13 @@ class Design:
     @property
     def has_control_surface(self) -> bool:
         return self.control_surface is not None
+
+    @property
+    def actuator(self) -> str | None:
+        """What holds the surface: ``[hinge] actuator``, 'spring' by default; None without a surface."""
+        if self.control_surface is None:
+            return None
+        return "spring" if self.hinge is None else self.hinge.actuator
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """The design as the nested tables of a design file (absent sections left out)."""
@@ -351,7 +402,7 @@ class Design:
 
     def without_control_surface(self) -> Design:
         """The binary bending–torsion model of the same wing (no surface, so no actuators)."""
-        return dataclasses.replace(self, control_surface=None, ema=None, sha=None)
+        return dataclasses.replace(self, control_surface=None, ema=None, sha=None, hinge=None)
 
 
 # --- loading --------------------------------------------------------------------------

@@ -30,10 +30,19 @@ from aselin.analysis.actuators import (
     step_responses,
 )
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
+from aselin.analysis.gust import amplitude_spectrum, gust_response
 from aselin.analysis.loops import LoopDesign, design_loops
 from aselin.design import Design
 from aselin.plots.actuators import plot_stiffness
-from aselin.plots.flutter import plot_real_part, plot_root_locus, plot_vf_vg
+from aselin.plots.flutter import (
+    plot_actuator_comparison,
+    plot_real_part,
+    plot_root_locus,
+    plot_vf,
+    plot_vf_vg,
+    plot_vg,
+)
+from aselin.plots.gust import plot_gust_responses, plot_spectra
 from aselin.plots.style import actuator_name
 
 if TYPE_CHECKING:
@@ -133,35 +142,19 @@ def _literature_section(design: Design, out: Path, progress: Callable[[str], Non
     section = _Section(
         "Literature model (seed chapter 2, appendix B)",
         "The Wright &amp; Cooper wing with strip-theory aerodynamics and the simplified unsteady damping "
-        "derivatives. Modes are tracked by eigenvector correlation; every change of sign of a mode's "
-        "damping is located by root-finding between grid points. Divergence is a real root through zero; "
+        "derivatives, its control surface held by the literature's distributed hinge spring. Modes are "
+        "tracked by eigenvector correlation; every change of sign of a mode's damping is located by "
+        "root-finding between grid points. Divergence is a real root through zero; "
         "reversal is the static speed at which a held control rotation no longer changes the wing's lift.",
     )
     cases: list[_Case] = []
 
-    def add(key: str, title: str, variant: Design, figure: str | None, caption: str) -> FlutterResult:
+    def add(key: str, title: str, variant: Design, figure: str, caption: str) -> None:
         progress(f"  sweep: {title}")
-        result = flutter_sweep(variant, title=title)
+        actuator = "spring" if variant.control_surface is not None else None
+        result = flutter_sweep(variant, actuator=actuator, title=title)
         cases.append(_Case(key, title, result))
-        if figure is not None:
-            section.add_figure(plot_vf_vg(result)[0], out, figure, caption)
-        return result
-
-    design_result = add("design", f"{design.name} (as designed)", design, None, "")
-    section.add_figure(
-        plot_root_locus(design_result)[0],
-        out,
-        "root_locus.png",
-        "Root locus against airspeed of the design: every eigenvalue of the upper half-plane, coloured "
-        "by airspeed. Flutter is a branch crossing the imaginary axis (Re λ = 0) into the right half-plane.",
-    )
-    section.add_figure(
-        plot_real_part(design_result)[0],
-        out,
-        "real_part.png",
-        "Real part of the poles against airspeed. A mode is unstable where its curve is above zero; the "
-        "dashed line marks flutter onset and the dotted line divergence.",
-    )
+        section.add_figure(plot_vf_vg(result)[0], out, figure, caption)
 
     if design.control_surface is not None:
         for (level, k), number in zip(CONTROL_STIFFNESS.items(), (3, 4, 5), strict=True):
@@ -414,6 +407,125 @@ def _actuator_section(
     return section, summary
 
 
+GUST_SPEEDS = (0.8, 0.97, 1.03)  # fractions of the flutter speed: below, near and above
+FFT_SPEEDS = (0.4, 0.7, 0.9, 0.97)
+
+
+def _flutter_table_with_margin(cases: list[_Case], dive_speed: float | None) -> str:
+    clearance = None if dive_speed is None else 1.15 * dive_speed
+    head = "<tr><th>hinge</th><th>flutter speed [m/s]</th><th>frequency [Hz]</th><th>mode</th>"
+    head += "<th>margin to 1.15 V_D</th></tr>" if clearance else "</tr>"
+    rows = [head]
+    for case in cases:
+        r = case.result
+        margin = ""
+        if clearance:
+            value = (
+                "flutter free in range" if r.flutter is None else f"{100 * (r.flutter.speed / clearance - 1):+.1f} %"
+            )
+            margin = f"<td>{value}</td>"
+        mode = "—" if r.flutter is None else f"{r.flutter.mode} ({r.mode_labels[r.flutter.mode]})"
+        freq = "—" if r.flutter is None else f"{r.flutter.frequency_hz:.3f}"
+        rows.append(
+            f"<tr><td>{html.escape(case.title)}</td><td>{_speed(r.flutter_speed)}</td><td>{freq}</td>"
+            f"<td>{html.escape(mode)}</td>{margin}</tr>"
+        )
+    caption = f"<caption>1.15 V_D = {clearance:.2f} m/s</caption>" if clearance else ""
+    return "<table>" + caption + "\n" + "\n".join(rows) + "\n</table>"
+
+
+def _flutter_section(design: Design, out: Path, progress: Callable[[str], None]) -> tuple[_Section, list[_Case]]:
+    """The design as designed (seed figs. 4.6-4.9) and, with a control surface, every available
+    hinge side by side (4.38-4.43), gust responses (4.12-4.20) and spectra."""
+    kind = design.actuator
+    section = _Section(
+        "Aeroservoelastic flutter (seed chapter 4)",
+        "The wing with its control surface held by the actuator: the actuator's drive block and the "
+        "wing block joined with python-control's interconnect (the sweep uses the same system built by "
+        "block algebra). Actuator modes (current loop, valve, integrators) are tracked with the wing's; "
+        "only the wing's modes are drawn in the comparisons.",
+    )
+    cases: list[_Case] = []
+    progress(f"  sweep: {design.name} as designed ({kind or 'binary'})")
+    result = flutter_sweep(design, title=f"{design.name} ({kind or 'binary'})")
+    cases.append(_Case("design", f"{design.name} as designed ({kind or 'binary'} hinge)", result))
+    for figure, plot, file, caption in (
+        (
+            4.6,
+            plot_real_part,
+            "fig_4_6_real_part.png",
+            "Real part of the poles against airspeed, the design as designed. A root above zero grows; the "
+            "dashed line marks flutter onset, the dotted one divergence.",
+        ),
+        (
+            4.7,
+            plot_root_locus,
+            "fig_4_7_root_locus.png",
+            "Root locus against airspeed: every eigenvalue of the upper half-plane coloured by airspeed. "
+            "Flutter is the branch that crosses the imaginary axis.",
+        ),
+        (4.8, plot_vg, "fig_4_8_damping.png", "Damping ratio against airspeed of every tracked mode."),
+        (4.9, plot_vf, "fig_4_9_frequency.png", "Frequency against airspeed of every tracked mode."),
+    ):
+        section.add_figure(plot(result)[0], out, file, f"Seed fig. {figure}: {caption}")
+    if design.control_surface is None:
+        return section, cases
+
+    for other in ("spring", "ema", "sha"):
+        if other != "spring" and getattr(design, other) is None:
+            continue
+        progress(f"  sweep: {other} hinge")
+        title = actuator_name(other)
+        if other == "spring":
+            title += f", k_β = {_stiffness(design.control_surface.stiffness_per_span)} N m/rad/m"
+        cases.append(_Case(f"ase_{other}", title, flutter_sweep(design, actuator=other, title=title)))
+    comparison = [(c.key.removeprefix("ase_"), c.result) for c in cases[1:]]
+    section.tables.append(
+        _flutter_table_with_margin(cases[1:], None if design.envelope is None else design.envelope.dive_speed)
+    )
+    section.add_figure(
+        plot_actuator_comparison(comparison, "damping")[0],
+        out,
+        "fig_4_38_damping_by_actuator.png",
+        "Seed figs. 4.38–4.43: damping of the wing's modes against airspeed with each hinge (colour) and "
+        "mode (line style); the vertical lines are the flutter speeds. The actuator's dynamic stiffness at "
+        "the flutter frequency decides the order: see the actuator section.",
+    )
+    section.add_figure(
+        plot_actuator_comparison(comparison, "frequency")[0],
+        out,
+        "fig_4_39_frequency_by_actuator.png",
+        "Frequencies of the wing's modes against airspeed with each hinge.",
+    )
+
+    flutter = result.flutter_speed
+    if design.gust is not None and flutter is not None:
+        progress("  gust responses")
+        speeds = [f * flutter for f in GUST_SPEEDS]
+        responses = [gust_response(design, v, t_end=4.0) for v in speeds]
+        labels = [f"V = {v:.1f} m/s ({f:.2f} V_f)" for v, f in zip(speeds, GUST_SPEEDS, strict=True)]
+        section.add_figure(
+            plot_gust_responses(responses, labels=labels)[0],
+            out,
+            "fig_4_12_gust_responses.png",
+            "Seed figs. 4.12–4.20: tip deflection, tip twist and control rotation after the design gust at "
+            "speeds below, near and above the flutter speed V_f of the design (linear model): the response "
+            "dies out below V_f and grows above it.",
+        )
+        spectra = []
+        for f in FFT_SPEEDS:
+            r = gust_response(design, f * flutter, t_end=8.0)
+            spectra.append(amplitude_spectrum(r.t, r.z_tip, f"V = {f * flutter:.1f} m/s ({f:.2f} V_f)"))
+        section.add_figure(
+            plot_spectra(spectra, title="Spectrum of the tip deflection after the gust")[0],
+            out,
+            "fig_4_16_fft_z.png",
+            "FFT of the tip deflection z after the gust at several speeds: the peak of the flutter mode "
+            "sharpens and grows as its damping falls towards V_f.",
+        )
+    return section, cases
+
+
 def write_report(design: Design, out: Path, progress: Callable[[str], None] = lambda _msg: None) -> Path:
     """Regenerate the report of ``design`` into ``out``; returns ``out``."""
     out = Path(out).resolve()
@@ -422,18 +534,19 @@ def write_report(design: Design, out: Path, progress: Callable[[str], None] = la
     try:
         progress(f"aselin report: {design.source or design.name} -> {out}")
         literature, cases = _literature_section(design, work, progress)
+        flutter, flutter_cases = _flutter_section(design, work, progress)
+        cases += flutter_cases
         sections = [literature]
-        summary: dict[str, object] = {
-            "design": design.name,
-            "source": design.source,
-            "aselin_version": __version__,
-            "cases": {case.key: _case_summary(case) for case in cases},
-        }
+        summary: dict[str, object] = {"design": design.name, "source": design.source, "aselin_version": __version__}
         if design.ema is not None or design.sha is not None:
-            flutter_hz = next(c.result.flutter_frequency_hz for c in cases if c.key == "design")
-            actuators, actuator_summary = _actuator_section(design, work, progress, flutter_hz)
+            spring = next(c.result for c in cases if c.key == "ase_spring")
+            actuators, actuator_summary = _actuator_section(design, work, progress, spring.flutter_frequency_hz)
             sections.append(actuators)
             summary["actuators"] = actuator_summary
+        sections.append(flutter)
+        summary["cases"] = {case.key: _case_summary(case) for case in cases}
+        if design.envelope is not None:
+            summary["required_speed"] = 1.15 * design.envelope.dive_speed
         (work / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
         (work / "index.html").write_text(_html(design, sections), encoding="utf-8")
         os.chmod(work, 0o755)

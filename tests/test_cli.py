@@ -120,6 +120,15 @@ ACTUATOR_FIGURES = {
     "fig_3_32_ema_vs_sha_stiffness.png",
 }
 
+DESIGN_FIGURES = {"fig_4_6_real_part.png", "fig_4_7_root_locus.png", "fig_4_8_damping.png", "fig_4_9_frequency.png"}
+
+ASE_FIGURES = {
+    "fig_4_38_damping_by_actuator.png",
+    "fig_4_39_frequency_by_actuator.png",
+    "fig_4_12_gust_responses.png",
+    "fig_4_16_fft_z.png",
+}
+
 EXPECTED_FIGURES = {
     "fig_2_3_vg_low.png",
     "fig_2_4_vg_medium.png",
@@ -127,8 +136,7 @@ EXPECTED_FIGURES = {
     "fig_B_0_4_binary_no_aero_damping.png",
     "fig_B_0_5_binary_quasi_steady.png",
     "fig_B_0_6_binary_unsteady.png",
-    "root_locus.png",
-    "real_part.png",
+    *DESIGN_FIGURES,
 }
 
 
@@ -141,7 +149,7 @@ def report_dir(tmp_path_factory, baseline):
 
 def test_report_contents(report_dir):
     files = {p.name for p in report_dir.iterdir()}
-    assert files == EXPECTED_FIGURES | ACTUATOR_FIGURES | {"index.html", "summary.json"}
+    assert files == EXPECTED_FIGURES | ACTUATOR_FIGURES | ASE_FIGURES | {"index.html", "summary.json"}
     for name in EXPECTED_FIGURES:
         assert (report_dir / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     summary = json.loads((report_dir / "summary.json").read_text())
@@ -150,18 +158,21 @@ def test_report_contents(report_dir):
     assert cases["literature_high"]["flutter_speed"] == pytest.approx(82.2195, abs=1e-4)
     assert cases["binary_unsteady"]["divergence_speed"] == pytest.approx(173.5711, abs=1e-4)
     assert cases["design"]["reversal_speed"] == pytest.approx(137.044, abs=1e-3)
+    assert cases["design"] == {**cases["ase_ema"], "title": cases["design"]["title"]}
+    assert cases["ase_spring"]["flutter_speed"] == pytest.approx(82.2195, abs=1e-4)
+    assert summary["required_speed"] == pytest.approx(1.15 * 65.0)
     assert cases["binary_no_aero_damping"]["crossings"][1]["kind"] == "recovery"
     actuators = summary["actuators"]
     assert actuators["loops"]["achieved"]["speed_bandwidth_hz"] == pytest.approx(15.0, rel=0.02)
     at = actuators["stiffness_at_flutter"]
-    assert at["frequency_hz"] == pytest.approx(cases["design"]["flutter_frequency_hz"], rel=1e-12)
+    assert at["frequency_hz"] == pytest.approx(cases["ase_spring"]["flutter_frequency_hz"], rel=1e-12)
     assert at["sha"]["phase_deg"] > 0  # the SHA damps the hinge at the flutter frequency
 
 
 def test_report_html_is_offline_and_shows_every_figure(report_dir):
     page = (report_dir / "index.html").read_text()
     assert "http://" not in page and "https://" not in page
-    for name in EXPECTED_FIGURES | ACTUATOR_FIGURES:
+    for name in EXPECTED_FIGURES | ACTUATOR_FIGURES | ASE_FIGURES:
         assert f'src="{name}"' in page
     assert "<table>" in page and "flutter speed [m/s]" in page
 

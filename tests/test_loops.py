@@ -40,7 +40,7 @@ def test_nlp_and_python_control_agree_on_the_margins(baseline):
 
 def test_casadi_gradients_match_finite_differences(baseline):
     ema, load = baseline.ema, surface_inertia(baseline)
-    problem = _Problem(bench_plant(ema, load), ema.reduction, ema.targets)
+    problem = _Problem(bench_plant(ema, load), ema.reduction, ema.targets, ema.transmission_stiffness)
     wbs = 2 * np.pi * ema.targets.speed_bandwidth_hz
     z0 = problem.starts(ema, load, wbs)[0] + np.array([0.1, -0.2, 0.05, 0.02, -0.03])
     z = ca.SX.sym("z", 5)

@@ -18,8 +18,9 @@ from scipy.optimize import brentq
 
 from aselin.analysis.static import reversal_speed
 from aselin.analysis.tracking import mac, track_modes
-from aselin.design import Design
+from aselin.design import Design, DesignError
 from aselin.models.airspeed import AirspeedModel
+from aselin.models.ase import ase_airspeed_model
 from aselin.models.wing import wing_airspeed_model
 
 if TYPE_CHECKING:
@@ -60,6 +61,7 @@ class FlutterResult:
     divergence_speed: float | None  # [m/s], lowest real eigenvalue through zero; None if none in range
     reversal_speed: float | None  # [m/s], static control reversal (exact, not limited to the grid)
     title: str  # what was swept, for plots and tables
+    unstable_at_start: tuple[int, ...] = ()  # modes already unstable at the lowest speed (no onset to report)
 
     @property
     def modes(self) -> np.ndarray:
@@ -235,6 +237,7 @@ def sweep_model(
         divergence_speed=_divergence(model, v, lam, parity),
         reversal_speed=reversal,
         title=title,
+        unstable_at_start=tuple(int(p) for p in np.flatnonzero(unstable[0])),
     )
 
 
@@ -255,17 +258,29 @@ def _divergence(model: AirspeedModel, v: np.ndarray, lam: np.ndarray, parity: np
     return None
 
 
-def flutter_sweep(design: Design, speeds: ArrayLike | None = None, *, title: str | None = None) -> FlutterResult:
-    """Flutter sweep of the design's wing (literature spring hinge, or binary model).
+def flutter_sweep(
+    design: Design, speeds: ArrayLike | None = None, *, actuator: str | None = None, title: str | None = None
+) -> FlutterResult:
+    """Flutter sweep of the design's wing with what holds its control surface.
 
     Parameters
     ----------
     speeds
         Airspeed grid [m/s]; the design's ``[sweep]`` grid when omitted.
+    actuator
+        ``"spring"``, ``"ema"`` or ``"sha"``; the design's ``[hinge] actuator`` by default
+        (the literature spring when the design has no ``[hinge]``). Ignored, and must be
+        ``None``, for the binary model.
     """
     v = speed_grid(design) if speeds is None else speeds
+    if design.control_surface is None:
+        if actuator is not None:
+            raise DesignError("control_surface", f"missing, expected a table: no surface for the {actuator} to hold")
+        model = wing_airspeed_model(design)
+    else:
+        model = ase_airspeed_model(design, actuator)
     return sweep_model(
-        wing_airspeed_model(design),
+        model,
         v,
         title=design.name if title is None else title,
         reversal=reversal_speed(design),

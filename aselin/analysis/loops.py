@@ -61,6 +61,10 @@ class Cx:
 
     __radd__ = __add__
 
+    def __sub__(self, other: Cx | float) -> Cx:
+        other = _cx(other)
+        return Cx(self.re - other.re, self.im - other.im)
+
     def __mul__(self, other: Cx | float) -> Cx:
         other = _cx(other)
         return Cx(self.re * other.re - self.im * other.im, self.re * other.im + self.im * other.re)
@@ -92,8 +96,9 @@ class _CasADi:
         return ca.blockcat(rows)
 
 
-def plant_response(plant: control.StateSpace, w: Any, xp: Any = _NumPy) -> tuple[Cx, Cx]:
-    """(omega_m / i_cmd, beta_act / i_cmd) at s = jw, by the real block solve of (jwI - A) X = B.
+def plant_response(plant: control.StateSpace, w: Any, xp: Any = _NumPy) -> tuple[tuple[Cx, Cx], tuple[Cx, Cx]]:
+    """((omega_m/i_cmd, omega_m/T_ext), (beta_act/i_cmd, beta_act/T_ext)) at s = jw, by the real
+    block solve of (jwI - A) X = B.
 
     The plant is balanced first (its states span 1 to 1e7 in scale); a numeric frequency is
     solved by LAPACK whatever the namespace, so only a symbolic one goes through CasADi.
@@ -106,7 +111,7 @@ def plant_response(plant: control.StateSpace, w: Any, xp: Any = _NumPy) -> tuple
     m = xp.block([[-a, -w * eye], [w * eye, -a]])
     x = xp.solve(m, np.vstack([b, np.zeros_like(b)]))
     re, im = c @ x[:n, :], c @ x[n:, :]
-    return Cx(re[0, 0], im[0, 0]), Cx(re[1, 0], im[1, 0])
+    return tuple(tuple(Cx(re[i, j], im[i, j]) for j in range(2)) for i in range(2))
 
 
 def _balanced(plant: control.StateSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -118,27 +123,31 @@ def _balanced(plant: control.StateSpace) -> tuple[np.ndarray, np.ndarray, np.nda
 
 @dataclass(frozen=True)
 class Loops:
-    """The two open loops and closed loops at one frequency."""
+    """The two open loops, the closed loops and the loaded compliance at one frequency."""
 
     speed_open: Cx
     speed_closed: Cx
     position_open: Cx
     position_closed: Cx
+    compliance: Cx  # beta_act/T_ext of the loaded EMA, loops closed [rad/(N m)]
 
 
 def loops_at(plant: control.StateSpace, n: float, gains: tuple[Any, Any, Any], w: Any, xp: Any = _NumPy) -> Loops:
-    """L_s = C_s G_w, T_s = L_s/(1+L_s); L_p = N Kpp G_b C_s/(1 + C_s G_w), T_p = L_p/(1+L_p).
+    """L_s = C_s G_wi, T_s = L_s/(1+L_s); L_p = N Kpp G_bi C_s/(1 + L_s), T_p = L_p/(1+L_p);
+    with i = C_s (-N Kpp beta - omega_m), the compliance beta/T_ext = G_bT + G_bi i/T_ext where
+    i/T_ext = -C_s (N Kpp G_bT + G_wT) / (1 + L_s + N Kpp C_s G_bi).
 
     ``gains`` = (Kp, Ki, Kpp), floats or CasADi expressions.
     """
     kp, ki, kpp = gains
-    g_w, g_b = plant_response(plant, w, xp)
+    (g_wi, g_wt), (g_bi, g_bt) = plant_response(plant, w, xp)
     c_s = Cx(kp, -ki / w)  # Kp + Ki/(jw)
-    l_s = c_s * g_w
+    l_s = c_s * g_wi
     t_s = l_s / (1.0 + l_s)
-    l_p = (n * kpp) * (g_b * c_s) / (1.0 + l_s)
+    l_p = (n * kpp) * (g_bi * c_s) / (1.0 + l_s)
     t_p = l_p / (1.0 + l_p)
-    return Loops(l_s, t_s, l_p, t_p)
+    current = -1.0 * (c_s * ((n * kpp) * g_bt + g_wt)) / (1.0 + l_s + (n * kpp) * (c_s * g_bi))
+    return Loops(l_s, t_s, l_p, t_p, g_bt + g_bi * current)
 
 
 # --- results ----------------------------------------------------------------------------
@@ -215,8 +224,8 @@ class LoopModels:
 
 
 def bench_plant(ema: Ema, load_inertia: float) -> control.StateSpace:
-    """The uncontrolled loaded EMA: i_cmd -> (omega_m, beta_act)."""
-    return attach_inertia(ema_mechanics(ema), load_inertia, ["i_cmd"], ["omega_m", "beta_act"], "bench_plant")
+    """The uncontrolled loaded EMA: (i_cmd, T_ext) -> (omega_m, beta_act)."""
+    return attach_inertia(ema_mechanics(ema), load_inertia, ["i_cmd", "T_ext"], ["omega_m", "beta_act"], "bench_plant")
 
 
 def without_unobservable_rest(sys: control.StateSpace, rtol: float = 1e-9) -> control.StateSpace:
@@ -291,6 +300,7 @@ class _Problem:
     plant: control.StateSpace
     n: float
     targets: EmaTargets
+    stiffness_scale: float  # [N m/rad], to scale the compliance constraints
 
     def constraints(self, z: Any, wbs: Any, xp: Any) -> tuple[list[Any], list[Any]]:
         """(equalities == 0, inequalities >= 0)."""
@@ -312,6 +322,10 @@ class _Problem:
             at_cp.position_open.abs2() - 1.0,
         ]
         ineq = [at_cs.speed_open.re + cos_pm, at_cp.position_open.re + cos_pm]
+        # The passivity edge itself, besides the grid points above it.
+        ineq.append(
+            -self.stiffness_scale * loops_at(self.plant, self.n, gains, 2 * np.pi * t.passive_above_hz).compliance.im
+        )
         floor = 1.0 / t.max_sensitivity**2
         below = ca.if_else if casadi else (lambda c, a, b: a if c else b)
         for w in GRID:
@@ -323,6 +337,10 @@ class _Problem:
             ineq.append(below(w < 0.98 * wbs, at.speed_closed.abs2() - 0.5, 1.0))
             if w < 0.98 * wbp:
                 ineq.append(at.position_closed.abs2() - 0.5)
+            # Passive above the wing's modes: Im S >= 0, i.e. Im(beta/T) <= 0 (the load
+            # inertia only adds a real -J w^2 to 1/S). Scaled by the drive-train stiffness.
+            if w >= 2 * np.pi * t.passive_above_hz:
+                ineq.append(-self.stiffness_scale * at.compliance.im)
         return eq, ineq
 
     def starts(self, ema: Ema, load_inertia: float, wbs: float) -> list[np.ndarray]:
@@ -407,7 +425,7 @@ def _design(ema: Ema, load_inertia: float) -> LoopDesign:
         models = loop_models(ema, gains, load_inertia)
         return LoopDesign(gains, None, measure(models), None, "given", 0)
     plant = bench_plant(ema, load_inertia)
-    problem = _Problem(plant, ema.reduction, targets)
+    problem = _Problem(plant, ema.reduction, targets, ema.transmission_stiffness)
     z, status, iterations, ok = _solve(problem, ema, load_inertia, targets.speed_bandwidth_hz)
     if not ok:
         best = _best_speed_bandwidth(problem, ema, load_inertia)

@@ -56,7 +56,7 @@ class WingMatrices:
         return self.rho * speed**2 * self.aero_stiffness + self.stiffness
 
 
-def wing_matrices(design: Design, *, hinge_spring: bool = True) -> WingMatrices:
+def wing_matrices(design: Design, *, hinge_spring: bool = True, hinge_inertia: float = 0.0) -> WingMatrices:
     """The matrices of DESIGN.md §1 for a design.
 
     Parameters
@@ -64,6 +64,9 @@ def wing_matrices(design: Design, *, hinge_spring: bool = True) -> WingMatrices:
     hinge_spring
         Keep the literature hinge spring k_beta s in E. An actuator model sets this to
         ``False`` and supplies the hinge torque through ``T_hinge`` instead.
+    hinge_inertia
+        Inertia [kg m^2] that turns with the surface besides its own, such as an actuator's
+        piston and rod on the horn arm; added to A_beta_beta.
     """
     w, aero, cs = design.wing, design.aero, design.control_surface
     s, c, m = w.semi_span, w.chord, w.mass_per_area
@@ -88,7 +91,7 @@ def wing_matrices(design: Design, *, hinge_spring: bool = True) -> WingMatrices:
         xh = cs.hinge * c
         a_bb = m * s / 3 * ((c**2 - xh**2) / 2 - xh * (c - xh))
         a_tb = m * s / 2 * ((c**3 - xh**3) / 3 - (xf + xh) * (c**2 - xh**2) / 2 + xf * xh * (c - xh))
-        a_ββ = m * s * (c - xh) ** 3 / 3
+        a_ββ = m * s * (c - xh) ** 3 / 3 + hinge_inertia
         mass = np.block([[mass, np.array([[a_bb], [a_tb]])], [np.array([[a_bb, a_tb, a_ββ]])]])
         damping = np.pad(damping, ((0, 1), (0, 1)))
         damping[2, 0] = -(c**2) * s * k.c_w / 6
@@ -126,22 +129,37 @@ def _state_names(coordinates: tuple[str, ...]) -> list[str]:
     return [*coordinates, *(f"{q}_dot" for q in coordinates)]
 
 
-def _io_names(wm: WingMatrices) -> tuple[list[str], list[str]]:
+def _io_names(wm: WingMatrices, rate_output: bool) -> tuple[list[str], list[str]]:
     inputs = ["w_gust", "T_hinge"] if wm.has_control else ["w_gust"]
-    return inputs, list(OUTPUTS[: wm.n])
+    return inputs, list(OUTPUTS[: wm.n]) + (["beta_dot"] if rate_output else [])
 
 
-def wing_lti(design: Design, speed: float, *, hinge_spring: bool = True) -> control.StateSpace:
+def _output_matrix(n: int, rate_output: bool) -> np.ndarray:
+    c = np.hstack([np.eye(n), np.zeros((n, n))])
+    if rate_output:
+        c = np.vstack([c, np.eye(2 * n)[n + 2]])
+    return c
+
+
+def wing_lti(
+    design: Design,
+    speed: float,
+    *,
+    hinge_spring: bool = True,
+    hinge_inertia: float = 0.0,
+    rate_output: bool = False,
+) -> control.StateSpace:
     """The wing at airspeed ``speed`` [m/s] as a named python-control ``StateSpace``.
 
     Inputs ``w_gust`` [m/s] (vertical gust velocity, positive up) and, with a control
     surface, ``T_hinge`` [N m] (torque on the surface, trailing edge down); outputs
-    ``z_tip`` [m], ``theta_tip`` [rad] and ``beta`` [rad]; states the coordinates and their
-    rates.
+    ``z_tip`` [m], ``theta_tip`` [rad] and ``beta`` [rad] (and ``beta_dot`` [rad/s] with
+    ``rate_output``, which an actuator's drive needs); states the coordinates and their rates.
+    ``hinge_spring`` and ``hinge_inertia`` are those of :func:`wing_matrices`.
     """
     if not np.isfinite(speed) or speed < 0:
         raise ValueError(f"speed: got {speed}, expected a finite airspeed >= 0 [m/s]")
-    wm = wing_matrices(design, hinge_spring=hinge_spring)
+    wm = wing_matrices(design, hinge_spring=hinge_spring, hinge_inertia=hinge_inertia)
     n = wm.n
     m_inv = np.linalg.inv(wm.mass)
     a = np.block(
@@ -154,13 +172,13 @@ def wing_lti(design: Design, speed: float, *, hinge_spring: bool = True) -> cont
     if wm.has_control:
         forces.append(np.eye(n)[:, 2])
     b = np.vstack([np.zeros((n, len(forces))), m_inv @ np.column_stack(forces)])
-    c = np.hstack([np.eye(n), np.zeros((n, n))])
-    inputs, outputs = _io_names(wm)
+    c = _output_matrix(n, rate_output)
+    inputs, outputs = _io_names(wm, rate_output)
     return control.ss(
         a,
         b,
         c,
-        np.zeros((n, len(forces))),
+        np.zeros((c.shape[0], len(forces))),
         inputs=inputs,
         outputs=outputs,
         states=_state_names(wm.coordinates),
@@ -168,9 +186,11 @@ def wing_lti(design: Design, speed: float, *, hinge_spring: bool = True) -> cont
     )
 
 
-def wing_airspeed_model(design: Design, *, hinge_spring: bool = True) -> AirspeedModel:
+def wing_airspeed_model(
+    design: Design, *, hinge_spring: bool = True, hinge_inertia: float = 0.0, rate_output: bool = False
+) -> AirspeedModel:
     """The fast path: the coefficients of A(V) = A0 + V A1 + V^2 A2 of :func:`wing_lti`."""
-    wm = wing_matrices(design, hinge_spring=hinge_spring)
+    wm = wing_matrices(design, hinge_spring=hinge_spring, hinge_inertia=hinge_inertia)
     n = wm.n
     m_inv = np.linalg.inv(wm.mass)
     z = np.zeros((n, n))
@@ -181,18 +201,19 @@ def wing_airspeed_model(design: Design, *, hinge_spring: bool = True) -> Airspee
             np.block([[z, z], [-wm.rho * m_inv @ wm.aero_stiffness, z]]),
         ]
     )
-    inputs, outputs = _io_names(wm)
+    inputs, outputs = _io_names(wm, rate_output)
     b = np.zeros((3, 2 * n, len(inputs)))
     b[1, n:, 0] = wm.rho * m_inv @ wm.gust
     if wm.has_control:
         b[0, n:, 1] = m_inv[:, 2]
     groups = tuple(COORDINATE_LABELS[q] for q in wm.coordinates) * 2
     weights = np.concatenate([np.diag(wm.stiffness), np.diag(wm.mass)])
+    c = _output_matrix(n, rate_output)
     return AirspeedModel(
         a=a,
         b=b,
-        c=np.hstack([np.eye(n), np.zeros((n, n))]),
-        d=np.zeros((n, len(inputs))),
+        c=c,
+        d=np.zeros((c.shape[0], len(inputs))),
         states=tuple(_state_names(wm.coordinates)),
         inputs=tuple(inputs),
         outputs=tuple(outputs),

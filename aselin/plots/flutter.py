@@ -2,14 +2,24 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
-from aselin.plots.style import DIVERGENCE_COLOR, FLUTTER_COLOR, axes_or_new, finish, mode_color
+from aselin.plots.style import (
+    DIVERGENCE_COLOR,
+    FLUTTER_COLOR,
+    actuator_color,
+    actuator_name,
+    axes_or_new,
+    finish,
+    mode_color,
+)
 
 if TYPE_CHECKING:
     from aselin.analysis.flutter import FlutterResult
@@ -138,4 +148,40 @@ def plot_root_locus(result: FlutterResult, ax: Axes | None = None) -> tuple[Figu
     ax.axvline(0.0, color="0.3", lw=0.8)
     fig.colorbar(points, ax=ax, label=SPEED_LABEL)
     finish(ax, "Re λ [1/s]", "Im λ [rad/s]", f"Root locus against airspeed: {result.title}" if result.title else None)
+    return fig, ax
+
+
+_MODE_STYLES = {"bending": "-", "torsion": "--", "control": ":"}
+
+
+def plot_actuator_comparison(
+    results: Sequence[tuple[str, FlutterResult]], quantity: str = "damping", *, title: str | None = None
+) -> tuple[Figure, Axes]:
+    """Damping ratio (or frequency) of the wing's modes against airspeed, one colour per actuator.
+
+    ``results`` pairs an actuator label ("spring", "ema", "sha") with its sweep; actuator-only
+    modes (current loop, valve) are left out, the wing's are drawn with a line style per
+    dominant coordinate.
+    """
+    fig, ax = axes_or_new(ax=None, figsize=(7.5, 4.8))
+    for label, r in results:
+        color = actuator_color(label)
+        values = r.damping if quantity == "damping" else r.frequency_hz
+        for p, mode in enumerate(r.mode_labels):
+            if mode not in _MODE_STYLES:
+                continue
+            ax.plot(r.speed, values[:, p], color=color, ls=_MODE_STYLES[mode], lw=1.2)
+        if r.flutter is not None:
+            ax.axvline(r.flutter.speed, color=color, lw=0.8, alpha=0.6)
+    handles = [Line2D([], [], color=actuator_color(lbl), label=actuator_name(lbl)) for lbl, _ in results]
+    handles += [Line2D([], [], color="0.3", ls=ls, label=m) for m, ls in _MODE_STYLES.items()]
+    if quantity == "damping":
+        ax.axhline(0.0, color="0.3", lw=0.8)
+        shown = np.concatenate([r.damping[r.modes.imag != 0] for _, r in results])
+        ax.set_ylim(max(min(shown.min(), 0) - 0.02, -1.05), min(shown.max() + 0.02, 1.05))
+        finish(ax, SPEED_LABEL, "damping ratio ζ [–]", title or "Damping against airspeed by actuator")
+    else:
+        ax.set_ylim(bottom=0)
+        finish(ax, SPEED_LABEL, "frequency f [Hz]", title or "Frequency against airspeed by actuator")
+    ax.legend(handles=handles, fontsize=8, loc="best")
     return fig, ax

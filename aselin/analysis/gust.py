@@ -1,0 +1,164 @@
+"""Linear responses of the aeroservoelastic model to the 1-cosine gust (shared/DESIGN.md §1).
+
+w_g(t) = (w_0/2)(1 - cos(2 pi t / t_g)) for 0 <= t <= t_g, t_g = L_g / V, uniform over the span.
+The response comes from python-control's exact-discretisation ``forced_response``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import control
+import numpy as np
+
+from aselin.design import Design, DesignError
+from aselin.models.ase import ase_lti
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+__all__ = ["GustResponse", "Peaks", "Spectrum", "amplitude_spectrum", "gust_response", "one_minus_cosine"]
+
+SIGNALS = ("z_tip", "theta_tip", "beta")
+
+
+def one_minus_cosine(t: np.ndarray, amplitude: float, duration: float) -> np.ndarray:
+    """(w_0/2)(1 - cos(2 pi t / t_g)) on [0, t_g], zero elsewhere [m/s]."""
+    t = np.asarray(t, dtype=float)
+    inside = (t >= 0) & (t <= duration)
+    return np.where(inside, 0.5 * amplitude * (1 - np.cos(2 * np.pi * t / duration)), 0.0)
+
+
+@dataclass(frozen=True)
+class Peaks:
+    """Signed value of largest magnitude of each response."""
+
+    z_tip: float  # [m]
+    theta_tip: float  # [rad]
+    beta: float  # [rad]
+
+
+@dataclass(frozen=True)
+class GustResponse:
+    """Tip deflection, tip twist and control rotation after a 1-cosine gust."""
+
+    t: np.ndarray  # [s]
+    w_gust: np.ndarray  # [m/s]
+    z_tip: np.ndarray  # [m], positive down
+    theta_tip: np.ndarray  # [rad], nose up
+    beta: np.ndarray  # [rad], trailing edge down
+    speed: float  # [m/s]
+    actuator: str
+    amplitude: float  # [m/s]
+    length: float  # [m]
+
+    @property
+    def peaks(self) -> Peaks:
+        def signed_peak(x: np.ndarray) -> float:
+            return float(x[np.argmax(np.abs(x))])
+
+        return Peaks(*(signed_peak(getattr(self, s)) for s in SIGNALS))
+
+    def to_json(self) -> dict[str, object]:
+        """The JSON contract of ``aselin simulate --json``."""
+        p = self.peaks
+        return {
+            "t": self.t.tolist(),
+            "z_tip": self.z_tip.tolist(),
+            "theta_tip": self.theta_tip.tolist(),
+            "beta": self.beta.tolist(),
+            "peaks": {"z_tip": p.z_tip, "theta_tip": p.theta_tip, "beta": p.beta},
+        }
+
+    def to_csv(self) -> str:
+        rows = ["t_s,w_gust_m_per_s,z_tip_m,theta_tip_rad,beta_rad"]
+        rows += [
+            f"{t:.6g},{w:.9g},{z:.9g},{th:.9g},{b:.9g}"
+            for t, w, z, th, b in zip(self.t, self.w_gust, self.z_tip, self.theta_tip, self.beta, strict=True)
+        ]
+        return "\n".join(rows) + "\n"
+
+    def plot(self, axes=None):
+        from aselin.plots.gust import plot_gust_responses
+
+        return plot_gust_responses([self], axes=axes)
+
+
+def gust_response(
+    design: Design,
+    speed: float,
+    *,
+    actuator: str | None = None,
+    amplitude: float | None = None,
+    length: float | None = None,
+    t_end: float | None = None,
+    dt: float | None = None,
+) -> GustResponse:
+    """Linear response of the ASE model at ``speed`` [m/s] to the 1-cosine gust.
+
+    ``amplitude`` [m/s] and ``length`` [m] default to the design's ``[gust]``; ``t_end`` [s]
+    to max(5 s, 4 t_g); ``dt`` [s] to min(t_g/100, 2 ms).
+    """
+    if design.control_surface is None:
+        raise DesignError("control_surface", "missing, expected a table: the gust response reports beta")
+    if not (np.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed: got {speed}, expected a positive airspeed [m/s]")
+    gust = design.gust
+    if amplitude is None or length is None:
+        if gust is None:
+            raise DesignError("gust", "missing, expected a table (or give the gust amplitude and length)")
+        amplitude = gust.amplitude if amplitude is None else amplitude
+        length = gust.length if length is None else length
+    if not (amplitude >= 0 and length > 0):
+        raise ValueError(f"gust: got amplitude {amplitude} m/s and length {length} m, expected >= 0 and > 0")
+    duration = length / speed
+    t_end = max(5.0, 4 * duration) if t_end is None else t_end
+    dt = min(duration / 100, 2e-3) if dt is None else dt
+    if not (t_end > 0 and dt > 0):
+        raise ValueError(f"t_end, dt: got {t_end}, {dt}, expected positive times [s]")
+    t = np.arange(0.0, t_end + 0.5 * dt, dt)
+    w = one_minus_cosine(t, amplitude, duration)
+    sys = ase_lti(design, speed, actuator)
+    u = np.vstack([np.zeros_like(t), w])  # beta_cmd, w_gust
+    response = control.forced_response(sys, t, u)
+    y = np.asarray(response.outputs)
+    rows = [sys.output_labels.index(s) for s in SIGNALS]
+    return GustResponse(
+        t=t,
+        w_gust=w,
+        z_tip=y[rows[0]],
+        theta_tip=y[rows[1]],
+        beta=y[rows[2]],
+        speed=float(speed),
+        actuator=design.actuator if actuator is None else actuator,
+        amplitude=float(amplitude),
+        length=float(length),
+    )
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """One-sided amplitude spectrum of a sampled signal (Hann window, amplitude-corrected)."""
+
+    frequency_hz: np.ndarray  # [Hz]
+    amplitude: np.ndarray  # same unit as the signal
+    label: str
+
+    def plot(self, ax: Axes | None = None):
+        from aselin.plots.gust import plot_spectra
+
+        return plot_spectra([self], ax=ax)
+
+
+def amplitude_spectrum(t: np.ndarray, signal: np.ndarray, label: str = "") -> Spectrum:
+    """FFT amplitude of a uniformly sampled ``signal`` at times ``t`` [s]."""
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(signal, dtype=float)
+    dt = np.diff(t)
+    if t.size < 8 or not np.allclose(dt, dt[0], rtol=1e-6):
+        raise ValueError("t: expected at least 8 uniformly spaced samples")
+    window = np.hanning(x.size)
+    spectrum = np.fft.rfft((x - x.mean()) * window)
+    amplitude = 2 * np.abs(spectrum) / window.sum()
+    return Spectrum(np.fft.rfftfreq(x.size, dt[0]), amplitude, label)

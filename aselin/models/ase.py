@@ -1,0 +1,175 @@
+"""The aeroservoelastic model: the wing with its control surface held by an actuator.
+
+The wing block (no hinge spring; inputs ``w_gust``, ``T_hinge``; outputs ``z_tip``,
+``theta_tip``, ``beta``, ``beta_dot``) and the actuator's drive block (inputs ``beta_cmd``,
+``beta_act``, ``beta_act_dot``; output ``T_act``) are joined with ``control.interconnect``:
+the actuator output is the surface (beta_act = beta) and its torque is the hinge torque
+(T_hinge = T_act). The literature spring is a drive too, T_act = -k_beta s beta_act.
+
+The sweep's fast path, :func:`ase_airspeed_model`, builds the same system by block algebra on
+the airspeed-polynomial coefficients, without python-control, so the two can check each other.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from aselin.design import Design, DesignError
+from aselin.models.actuator import NODE_INPUTS
+from aselin.models.airspeed import AirspeedModel
+from aselin.models.wing import OUTPUTS, wing_airspeed_model, wing_lti
+
+__all__ = ["ACTUATORS", "AseParts", "ase_airspeed_model", "ase_lti", "ase_parts"]
+
+ACTUATORS = ("spring", "ema", "sha")
+
+
+@dataclass(frozen=True)
+class AseParts:
+    """What an actuator brings to the wing."""
+
+    actuator: str
+    drive: control.StateSpace  # inputs beta_cmd, beta_act, beta_act_dot; first output T_act
+    hinge_inertia: float  # [kg m^2] moving with the surface (SHA piston and rod)
+    energy_weights: np.ndarray  # per drive state, for mode labels (see AirspeedModel)
+
+
+def _spring_drive(design: Design) -> control.StateSpace:
+    k = design.control_surface.stiffness_per_span * design.wing.semi_span
+    return control.ss(
+        np.zeros((0, 0)),
+        np.zeros((0, 3)),
+        np.zeros((1, 0)),
+        [[0.0, -k, 0.0]],
+        inputs=["beta_cmd", *NODE_INPUTS],
+        outputs=["T_act"],
+        name="spring",
+    )
+
+
+def _weights(drive: control.StateSpace, per_suffix: dict[str, float]) -> np.ndarray:
+    return np.array(
+        [next((w for sfx, w in per_suffix.items() if lbl.endswith(sfx)), 0.0) for lbl in drive.state_labels]
+    )
+
+
+def ase_parts(design: Design, actuator: str | None = None) -> AseParts:
+    """The drive block of ``actuator`` (default: the design's ``[hinge] actuator``)."""
+    from aselin.analysis.loops import ema_gains
+    from aselin.models.ema import ema_drive
+    from aselin.models.sha import piston_inertia, sha_drive
+
+    if design.control_surface is None:
+        raise DesignError("control_surface", "missing, expected a table: an actuator needs a surface to hold")
+    kind = design.actuator if actuator is None else actuator
+    if kind not in ACTUATORS:
+        raise ValueError(f"actuator: got {kind!r}, expected one of {', '.join(ACTUATORS)}")
+    if kind != "spring" and getattr(design, kind) is None:
+        raise DesignError(kind, f"missing, expected a table: the design has no {kind.upper()}")
+    if kind == "spring":
+        return AseParts("spring", _spring_drive(design), 0.0, np.zeros(0))
+    if kind == "ema":
+        ema = design.ema
+        drive = ema_drive(ema, ema_gains(design))
+        # Strain energy of the drive train is counted on the motor angle, kinetic on the rotor.
+        weights = _weights(
+            drive, {"theta_m": ema.transmission_stiffness / ema.reduction**2, "omega_m": ema.rotor_inertia}
+        )
+        return AseParts("ema", drive, 0.0, weights)
+    sha = design.sha
+    drive = sha_drive(sha)
+    capacitance = sha.trapped_volume / (4 * sha.bulk_modulus)
+    weights = _weights(drive, {"p_load": capacitance * 1e12})  # p_load is in MPa
+    return AseParts("sha", drive, piston_inertia(sha), weights)
+
+
+def _drive_outputs(parts: AseParts) -> list[str]:
+    """The drive's outputs as the ASE model names them (T_act is the hinge torque)."""
+    return ["T_hinge" if name == "T_act" else name for name in parts.drive.output_labels]
+
+
+def ase_lti(design: Design, speed: float, actuator: str | None = None) -> control.StateSpace:
+    """Wing plus actuator at airspeed ``speed`` [m/s], joined with ``control.interconnect``.
+
+    Parameters
+    ----------
+    actuator
+        ``"spring"``, ``"ema"`` or ``"sha"``; the design's ``[hinge] actuator`` by default.
+
+    Returns
+    -------
+    StateSpace with inputs ``beta_cmd`` [rad] and ``w_gust`` [m/s]; outputs ``z_tip`` [m],
+    ``theta_tip`` [rad], ``beta`` [rad], ``T_hinge`` [N m] and the actuator's own (EMA:
+    ``omega_m``, ``i``, ``i_cmd``; SHA: ``x_v``); the wing's and the drive's named states.
+    """
+    parts = ase_parts(design, actuator)
+    wing = wing_lti(design, speed, hinge_spring=False, hinge_inertia=parts.hinge_inertia, rate_output=True)
+    drive = parts.drive
+    d = drive.name
+    outputs = [*OUTPUTS, *_drive_outputs(parts)]
+    return control.interconnect(
+        [wing, drive],
+        connections=[
+            [f"{d}.beta_act", "wing.beta"],
+            [f"{d}.beta_act_dot", "wing.beta_dot"],
+            ["wing.T_hinge", f"{d}.T_act"],
+        ],
+        inplist=[f"{d}.beta_cmd", "wing.w_gust"],
+        inputs=["beta_cmd", "w_gust"],
+        outlist=[*(f"wing.{o}" for o in OUTPUTS), *(f"{d}.{o}" for o in drive.output_labels)],
+        outputs=outputs,
+        name=f"ase_{parts.actuator}",
+    )
+
+
+def ase_airspeed_model(design: Design, actuator: str | None = None) -> AirspeedModel:
+    """The fast path of :func:`ase_lti`: A(V), B(V) quadratic in V, by block algebra.
+
+    x = (x_wing, x_drive); with (beta, beta') = S x_wing and T_hinge = C_d x_d + D_n S x_w
+    + D_c beta_cmd:
+        A(V) = [[A_w(V) + b_T D_n S, b_T C_d], [B_n S, A_d]],  B(V) = [[b_T D_c, b_g(V)], [B_c, 0]].
+    """
+    parts = ase_parts(design, actuator)
+    wing = wing_airspeed_model(design, hinge_spring=False, hinge_inertia=parts.hinge_inertia, rate_output=True)
+    ad, bd, cd, dd = (np.asarray(m, dtype=float) for m in (parts.drive.A, parts.drive.B, parts.drive.C, parts.drive.D))
+    nw, nd = wing.n_states, ad.shape[0]
+    i_gust, i_torque = wing.inputs.index("w_gust"), wing.inputs.index("T_hinge")
+    if np.any(wing.b[1:, :, i_torque]):
+        raise AssertionError("the hinge torque's input matrix must not depend on airspeed")
+    b_t = wing.b[0][:, i_torque]
+    select = wing.c[[wing.outputs.index("beta"), wing.outputs.index("beta_dot")]]  # (2, nw)
+    d_cmd, d_node = dd[:, 0], dd[:, 1:]
+    b_cmd, b_node = bd[:, 0], bd[:, 1:]
+
+    a = np.zeros((3, nw + nd, nw + nd))
+    a[:, :nw, :nw] = wing.a
+    a[0, :nw, :nw] += np.outer(b_t, d_node[0] @ select)
+    a[0, :nw, nw:] = np.outer(b_t, cd[0])
+    a[0, nw:, :nw] = b_node @ select
+    a[0, nw:, nw:] = ad
+    b = np.zeros((3, nw + nd, 2))  # beta_cmd, w_gust
+    b[0, :nw, 0] = b_t * d_cmd[0]
+    b[0, nw:, 0] = b_cmd
+    b[:, :nw, 1] = wing.b[:, :, i_gust]
+    wing_rows = [wing.outputs.index(o) for o in OUTPUTS]
+    c = np.vstack([np.hstack([wing.c[wing_rows], np.zeros((3, nd))]), np.hstack([d_node @ select, cd])])
+    d = np.zeros((c.shape[0], 2))
+    d[3:, 0] = d_cmd
+    weights = wing.energy_weights.copy()
+    if parts.actuator == "spring":  # the spring's strain energy sits on the surface rotation
+        weights[wing.states.index("q_beta")] += -dd[0, 1]
+    return AirspeedModel(
+        a=a,
+        b=b,
+        c=c,
+        d=d,
+        # Named as control.interconnect names them: "<block>_<state>".
+        states=(*(f"wing_{x}" for x in wing.states), *(f"{parts.drive.name}_{x}" for x in parts.drive.state_labels)),
+        inputs=("beta_cmd", "w_gust"),
+        outputs=(*OUTPUTS, *_drive_outputs(parts)),
+        state_groups=(*wing.state_groups, *(["actuator"] * nd)),
+        energy_weights=np.concatenate([weights, parts.energy_weights]),
+    )

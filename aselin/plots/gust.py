@@ -1,0 +1,65 @@
+"""Gust responses and their spectra."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from aselin.plots.style import axes_or_new, finish, mode_color
+
+if TYPE_CHECKING:
+    from aselin.analysis.gust import GustResponse, Spectrum
+
+# (field, axis label, scale to the plotted unit)
+_ROWS = (
+    ("z_tip", "tip deflection z [mm] (down)", 1e3),
+    ("theta_tip", "tip twist θ [deg]", np.degrees(1.0)),
+    ("beta", "control rotation β [deg]", np.degrees(1.0)),
+)
+
+
+def plot_gust_responses(
+    responses: Sequence[GustResponse], axes=None, *, labels: Sequence[str] | None = None, title: str | None = None
+) -> tuple[Figure, np.ndarray]:
+    """z, theta and beta after the gust, one line per response."""
+    if axes is None:
+        fig, axes = plt.subplots(3, 1, figsize=(7.5, 8.0), sharex=True, layout="constrained")
+    else:
+        fig = axes[0].figure
+    for k, r in enumerate(responses):
+        label = labels[k] if labels else f"V = {r.speed:.1f} m/s"
+        for ax, (name, _, scale) in zip(axes, _ROWS, strict=True):
+            ax.plot(r.t, getattr(r, name) * scale, color=mode_color(k), lw=1.0, label=label)
+    for ax, (_, ylabel, _) in zip(axes, _ROWS, strict=True):
+        finish(ax, "", ylabel)
+    axes[-1].set_xlabel("time t [s]")
+    r0 = responses[0]
+    axes[0].set_title(title or f"1-cosine gust w_0 = {r0.amplitude:g} m/s, L_g = {r0.length:g} m ({r0.actuator} hinge)")
+    axes[0].legend(fontsize=8, loc="upper right")
+    return fig, axes
+
+
+def plot_spectra(
+    spectra: Sequence[Spectrum],
+    ax: Axes | None = None,
+    *,
+    f_max: float = 20.0,
+    unit: str = "mm",
+    scale: float = 1e3,
+    title: str | None = None,
+) -> tuple[Figure, Axes]:
+    """Amplitude spectra, one line per signal."""
+    fig, ax = axes_or_new(ax)
+    for k, s in enumerate(spectra):
+        keep = s.frequency_hz <= f_max
+        ax.plot(s.frequency_hz[keep], s.amplitude[keep] * scale, color=mode_color(k), lw=1.0, label=s.label)
+    finish(ax, "frequency f [Hz]", f"amplitude [{unit}]", title)
+    ax.set_xlim(0, f_max)
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=8)
+    return fig, ax

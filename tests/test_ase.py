@@ -1,0 +1,192 @@
+"""The aeroservoelastic model: actuators on the wing, its fast path, gust responses."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from scipy.signal import find_peaks
+
+from aselin import flutter_sweep, load_design, wing_lti
+from aselin.analysis.gust import amplitude_spectrum, gust_response, one_minus_cosine
+from aselin.analysis.loops import design_loops
+from aselin.cli import main
+from aselin.design import EmaGains
+from aselin.models.ase import ase_airspeed_model, ase_lti
+
+from .conftest import DESIGNS
+
+SPEEDS = [0.0, 20.0, 60.0, 77.0, 120.0]
+
+
+@pytest.mark.parametrize("speed", SPEEDS)
+def test_spring_case_is_the_foundation_model(baseline, speed):
+    ase = ase_lti(baseline, speed, "spring")
+    wing = wing_lti(baseline, speed)
+    scale = np.abs(wing.A).max()
+    np.testing.assert_allclose(ase.A, wing.A, rtol=0, atol=1e-14 * scale)
+    np.testing.assert_allclose(ase.B[:, 1], wing.B[:, 0], rtol=1e-14, atol=1e-18)  # w_gust
+    np.testing.assert_array_equal(ase.C[:3], wing.C)
+
+
+def test_spring_sweep_is_the_foundation_sweep(baseline):
+    # Same flutter, divergence and reversal as the wing-only model of the foundation.
+    ase = flutter_sweep(baseline, actuator="spring").to_json()
+    ref = flutter_sweep(baseline.with_values({"hinge.actuator": "spring"})).to_json()
+    assert ase == ref
+    assert ase["flutter_speed"] == pytest.approx(82.2195, abs=1e-4)  # the literature at high stiffness
+
+
+@pytest.mark.parametrize("actuator", ["spring", "ema", "sha"])
+@pytest.mark.parametrize("speed", SPEEDS)
+def test_interconnected_and_fast_paths_agree(baseline, actuator, speed):
+    sys = ase_lti(baseline, speed, actuator)
+    model = ase_airspeed_model(baseline, actuator)
+    assert model.states == tuple(sys.state_labels)
+    assert model.outputs == tuple(sys.output_labels)
+    lam_fast = np.linalg.eigvals(model.state_matrix(speed))
+    lam_ss = sys.poles()
+    for lam in lam_ss:  # every python-control pole is one of the fast path's
+        assert np.min(np.abs(lam_fast - lam)) <= 1e-8 * max(abs(lam), 1.0)
+    np.testing.assert_allclose(model.input_matrix(speed), sys.B, rtol=1e-12, atol=1e-12)
+
+
+def test_named_signals(baseline):
+    sys = ase_lti(baseline, 50.0, "ema")
+    assert sys.input_labels == ["beta_cmd", "w_gust"]
+    assert sys.output_labels[:4] == ["z_tip", "theta_tip", "beta", "T_hinge"]
+    assert set(sys.output_labels[4:]) == {"omega_m", "i", "i_cmd"}
+    assert ase_lti(baseline, 50.0, "sha").output_labels == ["z_tip", "theta_tip", "beta", "T_hinge", "x_v"]
+
+
+@pytest.mark.parametrize("actuator", ["ema", "sha"])
+def test_designed_loops_are_stable_on_the_wing_at_rest(baseline, actuator):
+    assert ase_lti(baseline, 0.0, actuator).poles().real.max() < 0
+
+
+def test_baseline_is_the_ema_case(baseline):
+    assert baseline.actuator == "ema"
+    assert flutter_sweep(baseline).to_json() == flutter_sweep(baseline, actuator="ema").to_json()
+
+
+def test_flutter_speeds_by_hinge(baseline):
+    """The comparison the report and the closing note give (regressions of checked models):
+    the EMA lowers the flutter speed against the spring it replaces, the SHA much less."""
+    v = {a: flutter_sweep(baseline, actuator=a) for a in ("spring", "ema", "sha")}
+    assert v["spring"].flutter_speed == pytest.approx(82.22, abs=0.01)
+    assert v["ema"].flutter_speed == pytest.approx(77.53, abs=0.05)
+    assert v["sha"].flutter_speed == pytest.approx(81.16, abs=0.05)
+    assert v["ema"].flutter_speed < v["sha"].flutter_speed < v["spring"].flutter_speed
+    clearance = 1.15 * baseline.envelope.dive_speed
+    assert all(r.flutter_speed > clearance for r in v.values())
+    assert all(not r.unstable_at_start for r in v.values())
+
+
+def test_very_stiff_ema_tends_to_the_spring_of_its_drive_train(baseline):
+    """Speed loop made k times stiffer (PI corner kept), position loop slowed, ideal current loop:
+    at the flutter frequency the rotor is then held and the surface sits on the drive train alone,
+    so the flutter speed tends to the literature spring with k_beta s = k_t (c_t made small)."""
+    g = design_loops(baseline).gains
+    spring = flutter_sweep(
+        baseline.with_values({"control_surface.stiffness_per_span": baseline.ema.transmission_stiffness / 7.5}),
+        actuator="spring",
+    )
+    errors = []
+    for k in (10.0, 100.0, 1000.0):
+        ema = dataclasses.replace(
+            baseline.ema,
+            current_loop="ideal",
+            transmission_damping=10.0,
+            targets=None,
+            gains=EmaGains(g.speed_kp * k, g.speed_ki * k, g.position_kp / 100),
+        )
+        stiff = dataclasses.replace(baseline, ema=ema)
+        assert ase_lti(stiff, 0.0, "ema").poles().real.max() < 0
+        errors.append(abs(flutter_sweep(stiff, actuator="ema").flutter_speed / spring.flutter_speed - 1))
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 2e-4
+
+
+def test_one_minus_cosine_shape():
+    t = np.linspace(-0.1, 1.1, 1201)
+    w = one_minus_cosine(t, 10.0, 1.0)
+    assert w.max() == pytest.approx(10.0)
+    assert w[np.argmin(np.abs(t - 0.5))] == pytest.approx(10.0)
+    assert np.all(w[(t < 0) | (t > 1)] == 0.0)
+
+
+def test_decay_rate_matches_the_least_damped_eigenvalue(baseline):
+    """Second method: the free decay of the tip deflection after the gust, fitted on its peaks,
+    has the growth rate of the least damped eigenvalue of the same model."""
+    speed = 0.85 * flutter_sweep(baseline).flutter_speed
+    r = gust_response(baseline, speed, t_end=12.0)
+    late = r.t > 3.0
+    peaks, _ = find_peaks(np.abs(r.z_tip[late]))
+    t_peaks, z_peaks = r.t[late][peaks], np.abs(r.z_tip[late][peaks])
+    rate = np.polyfit(t_peaks, np.log(z_peaks), 1)[0]
+    lam = ase_lti(baseline, speed).poles()
+    oscillatory = lam[np.abs(lam.imag) > 1.0]
+    least = oscillatory[np.argmax(oscillatory.real)]
+    assert rate == pytest.approx(least.real, rel=0.03)
+    spectrum = amplitude_spectrum(r.t[late], r.z_tip[late])
+    assert spectrum.frequency_hz[np.argmax(spectrum.amplitude)] == pytest.approx(abs(least.imag) / (2 * np.pi), abs=0.1)
+
+
+def test_gust_response_is_linear_in_the_amplitude(baseline):
+    a = gust_response(baseline, 50.0, amplitude=2.0, length=10.0, t_end=1.0)
+    b = gust_response(baseline, 50.0, amplitude=6.0, length=10.0, t_end=1.0)
+    np.testing.assert_allclose(b.z_tip, 3 * a.z_tip, rtol=1e-9, atol=1e-15)
+    assert b.peaks.beta == pytest.approx(3 * a.peaks.beta, rel=1e-9)
+
+
+def test_upward_gust_lifts_the_wing(baseline):
+    # z is positive down: an upward gust first deflects the tip up (negative z).
+    r = gust_response(baseline, 40.0, t_end=0.2)
+    first = r.z_tip[np.argmax(np.abs(r.z_tip) > 1e-4)]
+    assert first < 0
+
+
+def test_simulate_cli_json_and_csv(tmp_path, capsys):
+    csv = tmp_path / "g.csv"
+    code = main(
+        ["simulate", str(DESIGNS / "baseline.toml"), "--speed", "60", "--t-end", "1", "--json", "--csv", str(csv)]
+    )
+    assert code == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) == {"t", "z_tip", "theta_tip", "beta", "peaks"}
+    assert set(out["peaks"]) == {"z_tip", "theta_tip", "beta"}
+    z = np.array(out["z_tip"])
+    assert out["peaks"]["z_tip"] == z[np.argmax(np.abs(z))]
+    lines = csv.read_text().splitlines()
+    assert lines[0] == "t_s,w_gust_m_per_s,z_tip_m,theta_tip_rad,beta_rad"
+    assert len(lines) == len(out["t"]) + 1
+
+
+def test_simulate_flags_override_the_design_gust(capsys):
+    args = ["simulate", str(DESIGNS / "baseline.toml"), "--speed", "60", "--t-end", "0.5", "--json"]
+    main([*args, "--actuator", "sha", "--gust-amplitude", "5", "--gust-length", "20"])
+    sha = json.loads(capsys.readouterr().out)
+    main([*args, "--actuator", "sha"])
+    design_gust = json.loads(capsys.readouterr().out)
+    assert sha["peaks"]["z_tip"] != design_gust["peaks"]["z_tip"]
+
+
+def test_simulate_without_gust_is_a_design_error(capsys):
+    assert main(["simulate", str(DESIGNS / "literature.toml"), "--speed", "50"]) == 2
+    err = capsys.readouterr().err
+    assert "literature.toml" in err and "gust: missing" in err
+
+
+def test_flutter_cli_actuator_flag(capsys):
+    assert main(["flutter", str(DESIGNS / "baseline.toml"), "--json", "--actuator", "sha"]) == 0
+    assert json.loads(capsys.readouterr().out)["flutter_speed"] == pytest.approx(81.16, abs=0.05)
+    assert main(["flutter", str(DESIGNS / "baseline.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "EMA" in out and "1.15 V_D           74.75 m/s: margin +3.7 %" in out
+
+
+def test_hinge_actuator_needs_its_section():
+    with pytest.raises(Exception, match=r"hinge\.actuator: got 'sha', expected a \[sha\] section"):
+        load_design(DESIGNS / "literature.toml", {"hinge.actuator": "sha"})
