@@ -88,10 +88,23 @@ def _cmd_flutter(args: argparse.Namespace) -> int:
     return 0
 
 
+def _lco_json(lco) -> dict[str, object]:
+    return {
+        "settled": lco.settled,
+        "amplitude_ratio": lco.amplitude_ratio,
+        "amplitude_deg": lco.amplitude_deg,
+        "frequency_hz": lco.frequency_hz,
+    }
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from aselin.analysis.gust import gust_response
 
     design = _load(args)
+    if args.nonlinear:
+        return _simulate_nonlinear(args, design)
+    if args.beta0_deg is not None:
+        raise DesignError("--beta0-deg", "an initial surface rotation needs --nonlinear")
     result = gust_response(
         design,
         args.speed,
@@ -202,6 +215,116 @@ def _add_design_arguments(parser: argparse.ArgumentParser, sweep_flags: bool) ->
         parser.add_argument("--n", type=int, metavar="N", help="number of airspeeds on the grid")
 
 
+def _simulate_nonlinear(args: argparse.Namespace, design: Design) -> int:
+    from aselin.sim.freeplay import simulate_freeplay
+
+    amplitude = args.gust_amplitude
+    if amplitude is None and args.beta0_deg is None and design.gust is not None:
+        amplitude = design.gust.amplitude
+    result = simulate_freeplay(
+        design,
+        args.speed,
+        actuator=args.actuator,
+        beta0=np.radians(args.beta0_deg or 0.0),
+        gust_amplitude=amplitude,
+        gust_length=args.gust_length,
+        t_end=args.t_end or 20.0,
+    )
+    p, lco = result.peaks, result.lco
+    if args.csv:
+        rows = ["t_s,z_tip_m,theta_tip_rad,beta_rad,relative_rotation_rad"]
+        rows += [
+            f"{t:.6g},{z:.9g},{th:.9g},{b:.9g},{d:.9g}"
+            for t, z, th, b, d in zip(
+                result.t, result.z_tip, result.theta_tip, result.beta, result.relative, strict=True
+            )
+        ]
+        Path(args.csv).write_text("\n".join(rows) + "\n", encoding="utf-8")
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "t": result.t.tolist(),
+                    "z_tip": result.z_tip.tolist(),
+                    "theta_tip": result.theta_tip.tolist(),
+                    "beta": result.beta.tolist(),
+                    "peaks": {"z_tip": p.z_tip, "theta_tip": p.theta_tip, "beta": p.beta},
+                    "lco": _lco_json(lco),
+                }
+            )
+        )
+    else:
+        freq = "none (died out)" if lco.frequency_hz is None else f"{lco.frequency_hz:.3f} Hz"
+        print(
+            f"{design.source or design.name}: nonlinear, {result.actuator} hinge with {design.freeplay.gap_deg:g} deg "
+            f"freeplay at V = {result.speed:g} m/s, {result.t[-1]:g} s, {result.switches.size} gap switchings\n"
+            f"  settled cycle: A/delta = {lco.amplitude_ratio:.4f} ({lco.amplitude_deg:.4f} deg), {freq}"
+            + ("" if lco.settled else " (not settled)")
+        )
+    return 0
+
+
+def _cmd_lco(args: argparse.Namespace) -> int:
+    from aselin.analysis.lco import lco_analysis
+
+    design = _load(args)
+    speeds = None
+    if args.speeds:
+        try:
+            speeds = [float(x) for x in args.speeds.split(",")]
+        except ValueError:
+            raise DesignError("--speeds", f"got {args.speeds!r}, expected comma-separated airspeeds [m/s]") from None
+    result = lco_analysis(design, actuator=args.actuator, speeds=speeds)
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2))
+        return 0
+    lines = [
+        f"{design.source or design.name}: {result.actuator} hinge, freeplay {result.gap_deg:g} deg, "
+        f"linear flutter {_fmt(result.linear_flutter_speed, 'm/s')}",
+        f"  LCO onset {_fmt(result.onset_speed, 'm/s')}; amplitude ratio A/delta of the relative rotation",
+        "    speed [m/s]   A/delta   A [deg]   frequency [Hz]   stable",
+    ]
+    for p in result.points:
+        amp = "-" if p.amplitude_deg is None else f"{p.amplitude_deg:.4f}"
+        lines.append(f"    {p.speed:11.2f}  {p.amplitude_ratio:8.4f}  {amp:>8}  {p.frequency_hz:15.3f}   {p.stable}")
+    print("\n".join(lines))
+    return 0
+
+
+def _cmd_validate_lco(args: argparse.Namespace) -> int:
+    from aselin.analysis.validation import validate_lco
+
+    result = validate_lco(_load(args), actuator=args.actuator)
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2))
+        return 0
+
+    def pct(x: float | None) -> str:
+        return "-" if x is None else f"{100 * x:+.1f} %"
+
+    lines = [
+        f"DF against nonlinear simulation ({result.t_end:g} s from beta0 = 2, 4, 8, 16 delta; largest settled cycle), "
+        f"{result.df.actuator} hinge, "
+        f"{result.df.gap_deg:g} deg freeplay",
+        "    speed [m/s]  DF A/delta  sim A/delta  DF f [Hz]  sim f [Hz]  amplitude err  frequency err",
+    ]
+    for p in result.points:
+
+        def num(x: float | None, fmt: str) -> str:
+            return "-" if x is None else format(x, fmt)
+
+        lines.append(
+            f"    {p.speed:11.2f}  {num(p.df_amplitude_ratio, '10.4f')}  {p.sim_amplitude_ratio:11.4f}  "
+            f"{num(p.df_frequency_hz, '9.3f')}  {num(p.sim_frequency_hz, '10.3f')}  {pct(p.amplitude_error):>13}  "
+            f"{pct(p.frequency_error):>13}"
+        )
+    lines.append(
+        f"  largest errors: amplitude {pct(result.max_amplitude_error)}, frequency {pct(result.max_frequency_error)}"
+    )
+    print("\n".join(lines))
+    return 0
+
+
 def _add_actuator_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--actuator", choices=["spring", "ema", "sha"], help="what holds the surface (default: [hinge] actuator)"
@@ -227,7 +350,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--t-end", type=float, metavar="T", help="simulated time [s] (default: max(5, 4 L_g/V))")
     p.add_argument("--json", action="store_true", help="print only JSON on stdout")
     p.add_argument("--csv", metavar="FILE", help="also write the time histories as CSV")
+    p.add_argument("--nonlinear", action="store_true", help="with the hinge freeplay of [freeplay] (gap > 0)")
+    p.add_argument("--beta0-deg", type=float, metavar="X", help="initial surface rotation [deg] (with --nonlinear)")
     p.set_defaults(run=_cmd_simulate)
+
+    p = sub.add_parser("lco", help="limit cycles of the hinge freeplay by describing function")
+    _add_design_arguments(p, sweep_flags=False)
+    _add_actuator_argument(p)
+    p.add_argument("--speeds", metavar="A,B,C", help="exactly these airspeeds [m/s]")
+    p.add_argument("--json", action="store_true", help="print only JSON on stdout")
+    p.set_defaults(run=_cmd_lco)
+
+    p = sub.add_parser("validate-lco", help="describing function against nonlinear simulation at 8 speeds")
+    _add_design_arguments(p, sweep_flags=False)
+    _add_actuator_argument(p)
+    p.add_argument("--json", action="store_true", help="print only JSON on stdout")
+    p.set_defaults(run=_cmd_validate_lco)
 
     p = sub.add_parser("loops", help="design (or check) the EMA speed and position loops")
     _add_design_arguments(p, sweep_flags=False)

@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 __all__ = [
     "Aero",
     "ControlSurface",
@@ -28,6 +30,7 @@ __all__ = [
     "EmaGains",
     "EmaTargets",
     "Envelope",
+    "Freeplay",
     "Gust",
     "Hinge",
     "Sha",
@@ -317,6 +320,18 @@ class Gust(_Section):
     length: float = _spec("m", "gust length L_g; the gust lasts L_g / V", positive)
 
 
+@dataclass(frozen=True)
+class Freeplay(_Section):
+    """Hinge freeplay between the actuator output (or the spring) and the surface."""
+
+    gap_deg: float = _spec("deg", "total angular gap (load-reversal measure); 0 means none", nonnegative)
+
+    @property
+    def half_gap(self) -> float:
+        """delta = gap / 2 [rad]."""
+        return float(np.radians(self.gap_deg)) / 2
+
+
 # Section name -> (dataclass, required). The order is the order of the file and the README.
 SECTIONS: dict[str, tuple[type, bool]] = {
     "wing": (Wing, True),
@@ -328,6 +343,7 @@ SECTIONS: dict[str, tuple[type, bool]] = {
     "hinge": (Hinge, False),
     "envelope": (Envelope, False),
     "gust": (Gust, False),
+    "freeplay": (Freeplay, False),
 }
 
 
@@ -348,6 +364,7 @@ class Design:
     hinge: Hinge | None = None
     envelope: Envelope | None = None
     gust: Gust | None = None
+    freeplay: Freeplay | None = None
     name: str = "design"
     source: str | None = None
 
@@ -402,7 +419,7 @@ class Design:
 
     def without_control_surface(self) -> Design:
         """The binary bending–torsion model of the same wing (no surface, so no actuators)."""
-        return dataclasses.replace(self, control_surface=None, ema=None, sha=None, hinge=None)
+        return dataclasses.replace(self, control_surface=None, ema=None, sha=None, hinge=None, freeplay=None)
 
 
 # --- loading --------------------------------------------------------------------------

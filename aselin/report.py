@@ -32,6 +32,7 @@ from aselin.analysis.actuators import (
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
 from aselin.analysis.gust import amplitude_spectrum, gust_response
 from aselin.analysis.loops import LoopDesign, design_loops
+from aselin.analysis.validation import flutter_branch_onset, gust_onset, validate_lco
 from aselin.design import Design
 from aselin.plots.actuators import plot_stiffness
 from aselin.plots.flutter import (
@@ -44,6 +45,7 @@ from aselin.plots.flutter import (
 )
 from aselin.plots.gust import plot_gust_responses, plot_spectra
 from aselin.plots.style import actuator_name
+from aselin.sim.freeplay import simulate_freeplay
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -526,6 +528,123 @@ def _flutter_section(design: Design, out: Path, progress: Callable[[str], None])
     return section, cases
 
 
+FREEPLAY_GAPS_DEG = (0.3, 0.6, 1.0)  # the gaps the report studies besides none
+
+
+def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]) -> tuple[_Section, dict[str, object]]:
+    """DF LCO branches against simulation (spring and, with one, the EMA) and the seed's Table 4.1."""
+    gap = design.freeplay.gap_deg if design.freeplay is not None and design.freeplay.gap_deg > 0 else 0.3
+    with_gap = design.with_values({"freeplay.gap_deg": gap})
+    section = _Section(
+        "Hinge freeplay (seed §3.1.6, §4.5.2)",
+        "Describing-function limit cycles, checked by the nonlinear time simulation. The freeplay sits "
+        "between the drive train (or the spring) and the surface; A is the amplitude of the relative "
+        "rotation across it and δ its half-gap, so A/δ holds for every gap. The simulation propagates "
+        "each linear piece exactly and locates every opening and closing of the gap by root-finding; "
+        "it starts from rest with the surface turned by 2, 4, 8 and 16 δ and keeps the largest settled "
+        f"cycle (the freeplay makes several attractors). Gap {gap:g}°.",
+    )
+    summary: dict[str, object] = {"validation_gap_deg": gap}
+    kinds = ["spring"] + (["ema"] if design.ema is not None else [])
+    rows = [
+        "<tr><th>hinge</th><th>speed [m/s]</th><th>DF A/δ</th><th>simulated A/δ</th><th>DF f [Hz]</th>"
+        "<th>simulated f [Hz]</th><th>amplitude error</th><th>frequency error</th></tr>"
+    ]
+
+    def pct(x: float | None) -> str:
+        return "—" if x is None else f"{100 * x:+.1f} %"
+
+    def num(x: float | None, fmt: str = ".4g") -> str:
+        return "—" if x is None else format(x, fmt)
+
+    for kind in kinds:
+        progress(f"  freeplay: DF against simulation ({kind})")
+        validation = validate_lco(with_gap, actuator=kind)
+        summary[kind] = {
+            "lco_onset_speed": validation.df.onset_speed,
+            "flutter_branch_onset_speed": flutter_branch_onset(validation.df),
+            "linear_flutter_speed": validation.df.linear_flutter_speed,
+            "max_amplitude_error": validation.max_amplitude_error,
+            "max_frequency_error": validation.max_frequency_error,
+            "disagreements": list(validation.disagreements),
+        }
+        section.add_figure(
+            validation.plot()[0],
+            out,
+            f"fig_lco_{kind}.png",
+            f"DF LCO branches of the {actuator_name(kind)} hinge (stable solid, unstable dashed) with the "
+            "simulated settled cycles. A cycle lives between the onset of the stable branch and the linear "
+            "flutter speed, where the DF amplitude grows without bound; crosses mark speeds where every "
+            "simulation died out inside the gap.",
+        )
+        for p in validation.points:
+            rows.append(
+                f"<tr><td>{html.escape(actuator_name(kind))}</td><td>{p.speed:.2f}</td>"
+                f"<td>{num(p.df_amplitude_ratio)}</td><td>{p.sim_amplitude_ratio:.4g}</td>"
+                f"<td>{num(p.df_frequency_hz)}</td><td>{num(p.sim_frequency_hz)}</td>"
+                f"<td>{pct(p.amplitude_error)}</td><td>{pct(p.frequency_error)}</td></tr>"
+            )
+    section.tables.append(
+        "<table>\n<caption>DF against simulation (errors = DF/simulation − 1, where both find a cycle; a DF "
+        "cycle with no simulated one, or the reverse, is a disagreement)</caption>\n" + "\n".join(rows) + "\n</table>"
+    )
+
+    if design.gust is not None:
+        kind = design.actuator
+        progress(f"  freeplay: gust onset by gap ({kind})")
+        onsets = [gust_onset(design, g, actuator=kind) for g in (0.0, *FREEPLAY_GAPS_DEG)]
+        summary["gust_onset"] = [
+            {"gap_deg": o.gap_deg, "simulated_speed": o.simulated_speed, "df_speed": o.df_speed} for o in onsets
+        ]
+        table = [
+            f"<tr><th>total gap [deg]</th><th>simulated: lowest speed the {design.gust.amplitude:g} m/s gust "
+            "response does not die out [m/s]</th><th>DF: onset of the stable branch [m/s]</th></tr>"
+        ]
+        table += [
+            f"<tr><td>{o.gap_deg:g}</td><td>{_speed(o.simulated_speed)}</td><td>{_speed(o.df_speed)}</td></tr>"
+            for o in onsets
+        ]
+        section.tables.append(
+            f"<table>\n<caption>Seed Table 4.1: flutter onset against freeplay, {html.escape(actuator_name(kind))} "
+            "hinge (gap 0: the linear flutter speed)</caption>\n" + "\n".join(table) + "\n</table>"
+        )
+        linear = onsets[0].simulated_speed
+        if linear is not None:
+            speed = 0.9 * linear
+            responses = [
+                simulate_freeplay(
+                    design.with_values({"freeplay.gap_deg": g}), speed, gust_amplitude=design.gust.amplitude, t_end=10.0
+                )
+                for g in FREEPLAY_GAPS_DEG
+            ]
+            labels = [f"gap {g:g}°" for g in FREEPLAY_GAPS_DEG]
+            section.add_figure(
+                plot_gust_responses(
+                    responses,
+                    labels=labels,
+                    title=f"Design gust with freeplay at V = {speed:.1f} m/s "
+                    f"(0.9 × linear flutter), {actuator_name(kind)} hinge",
+                )[0],
+                out,
+                "fig_4_21_freeplay_gust_responses.png",
+                "Seed figs. 4.21–4.37: tip deflection, twist and control rotation after the design gust with "
+                "several gaps, below the linear flutter speed: the linear model would let it die out, the "
+                "freeplay sustains a limit cycle whose amplitude scales with the gap.",
+            )
+            spectra = [
+                amplitude_spectrum(r.t[r.t > 3.0], r.z_tip[r.t > 3.0], lbl)
+                for r, lbl in zip(responses, labels, strict=True)
+            ]
+            section.add_figure(
+                plot_spectra(spectra, title="Spectrum of the tip deflection with freeplay")[0],
+                out,
+                "fig_4_35_freeplay_fft_z.png",
+                "FFT of the tip deflection after the gust (from 3 s on) for several gaps: the cycle's frequency "
+                "and its harmonics (the freeplay's odd harmonics appear at 3f).",
+            )
+    return section, summary
+
+
 def write_report(design: Design, out: Path, progress: Callable[[str], None] = lambda _msg: None) -> Path:
     """Regenerate the report of ``design`` into ``out``; returns ``out``."""
     out = Path(out).resolve()
@@ -544,6 +663,10 @@ def write_report(design: Design, out: Path, progress: Callable[[str], None] = la
             sections.append(actuators)
             summary["actuators"] = actuator_summary
         sections.append(flutter)
+        if design.control_surface is not None:
+            freeplay, freeplay_summary = _freeplay_section(design, work, progress)
+            sections.append(freeplay)
+            summary["freeplay"] = freeplay_summary
         summary["cases"] = {case.key: _case_summary(case) for case in cases}
         if design.envelope is not None:
             summary["required_speed"] = 1.15 * design.envelope.dive_speed

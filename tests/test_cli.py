@@ -123,6 +123,10 @@ ACTUATOR_FIGURES = {
 DESIGN_FIGURES = {"fig_4_6_real_part.png", "fig_4_7_root_locus.png", "fig_4_8_damping.png", "fig_4_9_frequency.png"}
 
 ASE_FIGURES = {
+    "fig_lco_spring.png",
+    "fig_lco_ema.png",
+    "fig_4_21_freeplay_gust_responses.png",
+    "fig_4_35_freeplay_fft_z.png",
     "fig_4_38_damping_by_actuator.png",
     "fig_4_39_frequency_by_actuator.png",
     "fig_4_12_gust_responses.png",
@@ -161,6 +165,12 @@ def test_report_contents(report_dir):
     assert cases["design"] == {**cases["ase_ema"], "title": cases["design"]["title"]}
     assert cases["ase_spring"]["flutter_speed"] == pytest.approx(82.2195, abs=1e-4)
     assert summary["required_speed"] == pytest.approx(1.15 * 65.0)
+    freeplay = summary["freeplay"]
+    assert [o["gap_deg"] for o in freeplay["gust_onset"]] == [0.0, 0.3, 0.6, 1.0]
+    assert freeplay["gust_onset"][0]["simulated_speed"] == pytest.approx(cases["design"]["flutter_speed"])
+    for o in freeplay["gust_onset"][1:]:  # freeplay lowers the speed at which the gust response lives on
+        assert o["simulated_speed"] < freeplay["gust_onset"][0]["simulated_speed"]
+    assert freeplay["ema"]["max_amplitude_error"] < 0.3
     assert cases["binary_no_aero_damping"]["crossings"][1]["kind"] == "recovery"
     actuators = summary["actuators"]
     assert actuators["loops"]["achieved"]["speed_bandwidth_hz"] == pytest.approx(15.0, rel=0.02)

@@ -9,6 +9,7 @@ zero is divergence and is reported apart from flutter.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
@@ -145,8 +146,8 @@ def _validated_speeds(speeds: ArrayLike) -> np.ndarray:
     return v
 
 
-def _locate(
-    model: AirspeedModel,
+def locate_crossing(
+    matrix: Callable[[float], np.ndarray],
     *,
     v0: float,
     v1: float,
@@ -154,7 +155,9 @@ def _locate(
     vectors: tuple[np.ndarray, np.ndarray],
     upper: bool,
 ) -> tuple[float, complex]:
-    """Speed in [v0, v1] where a tracked mode's real part vanishes, and its eigenvalue there.
+    """Parameter in [v0, v1] where a tracked mode's real part vanishes, and its eigenvalue there.
+
+    ``matrix(p)`` is the state matrix at parameter p (an airspeed, or a describing-function gain).
 
     Inside the bracket the mode is the eigenvalue that correlates best with the mode's
     eigenvectors at both ends and lies nearest the line between its end eigenvalues: the
@@ -165,7 +168,7 @@ def _locate(
     step = max(abs(lam1 - lam0), np.finfo(float).tiny)
 
     def follow(v: float) -> complex:
-        lam, vec = np.linalg.eig(model.state_matrix(v))
+        lam, vec = np.linalg.eig(matrix(v))
         predicted = lam0 + (lam1 - lam0) * (v - v0) / (v1 - v0)
         score = mac(vectors[0][:, None], vec)[0] + mac(vectors[1][:, None], vec)[0] - np.abs(lam - predicted) / step
         score = np.where((lam.imag >= 0) if upper else (lam.imag <= 0), score, -np.inf)
@@ -184,15 +187,29 @@ def _locate(
     return float(root), follow(root)
 
 
-def sweep_model(
-    model: AirspeedModel, speeds: ArrayLike, *, title: str = "", reversal: float | None = None
-) -> FlutterResult:
-    """Flutter sweep of any airspeed-polynomial model over ``speeds`` [m/s]."""
-    v = _validated_speeds(speeds)
-    lam, vec = np.linalg.eig(model.state_matrix(v))
+@dataclass(frozen=True)
+class TrackedSweep:
+    """Eigenvalues of a one-parameter family of state matrices, modes tracked, crossings found.
+
+    Used over airspeed (the flutter sweep) and over a describing-function gain (LCOs).
+    """
+
+    parameter: np.ndarray  # (n,)
+    eigenvalues: np.ndarray  # (n, n_states), physical modes first
+    vectors: np.ndarray  # (n_states, n_modes) eigenvectors of the physical modes at the first parameter
+    n_modes: int
+    parity: np.ndarray  # (n,) parity of the number of negative real roots (sign of det A)
+    unstable: np.ndarray  # (n, n_modes) bool
+    crossings: tuple[tuple[float, complex, int, bool], ...]  # (parameter, root, mode, becomes unstable)
+
+
+def track_family(matrix: Callable[[ArrayLike], np.ndarray], parameter: np.ndarray) -> TrackedSweep:
+    """Batched eigenvalues of ``matrix(parameter)``, MAC tracking, and every change of sign of a
+    physical mode's real part located by root-finding (real roots through zero excluded)."""
+    lam, vec = np.linalg.eig(matrix(parameter))
     order = track_modes(lam, vec)
 
-    # Physical modes: upper half-plane or real at the lowest speed, by frequency there.
+    # Physical modes: upper half-plane or real at the first parameter, by frequency there.
     first = lam[0, order[0]]
     physical = np.flatnonzero(first.imag >= 0)
     physical = physical[np.argsort(first.imag[physical], kind="stable")]
@@ -203,41 +220,55 @@ def sweep_model(
     def mode_vector(k: int, p: int) -> np.ndarray:
         return vec[k, :, order[k, p]]
 
-    energy = model.group_energy(vec[0][:, order[0, :n_modes]])
-    groups = list(energy)
-    shares = np.array([energy[g] for g in groups])
-    labels = tuple(groups[i] for i in shares.argmax(axis=0))
-
-    # det A(V) = prod(lambda) changes sign exactly when a real root crosses zero (a complex
+    # det A = prod(lambda) changes sign exactly when a real root crosses zero (a complex
     # pair contributes |lambda|^2 > 0): the parity of the negative real roots tells
     # divergence brackets from flutter brackets without any tolerance.
-    real = lam.imag == 0
-    parity = np.count_nonzero(real & (lam.real < 0), axis=1) % 2
-    crossings = []
+    parity = np.count_nonzero((lam.imag == 0) & (lam.real < 0), axis=1) % 2
     modes = lam[:, :n_modes]
     unstable = modes.real > NEUTRAL * np.abs(modes)
+    crossings = []
     for k, p in zip(*np.nonzero(unstable[1:] != unstable[:-1]), strict=True):
         ends = (complex(lam[k, p]), complex(lam[k + 1, p]))
         if parity[k] != parity[k + 1] and (ends[0].imag == 0 or ends[1].imag == 0):
-            continue  # a real root through zero: divergence, below
+            continue  # a real root through zero: divergence
         upper = ends[0].imag >= 0 and ends[1].imag >= 0
-        speed, root = _locate(
-            model, v0=v[k], v1=v[k + 1], ends=ends, vectors=(mode_vector(k, p), mode_vector(k + 1, p)), upper=upper
+        where, root = locate_crossing(
+            matrix,
+            v0=parameter[k],
+            v1=parameter[k + 1],
+            ends=ends,
+            vectors=(mode_vector(k, p), mode_vector(k + 1, p)),
+            upper=upper,
         )
-        kind = "onset" if unstable[k + 1, p] else "recovery"
-        crossings.append(Crossing(speed, abs(root.imag) / (2 * np.pi), int(p), kind))
-    crossings.sort(key=lambda c: c.speed)
+        crossings.append((where, root, int(p), bool(unstable[k + 1, p])))
+    crossings.sort(key=lambda c: c[0])
+    return TrackedSweep(parameter, lam, vec[0][:, order[0, :n_modes]], n_modes, parity, unstable, tuple(crossings))
 
+
+def sweep_model(
+    model: AirspeedModel, speeds: ArrayLike, *, title: str = "", reversal: float | None = None
+) -> FlutterResult:
+    """Flutter sweep of any airspeed-polynomial model over ``speeds`` [m/s]."""
+    v = _validated_speeds(speeds)
+    tracked = track_family(model.state_matrix, v)
+    energy = model.group_energy(tracked.vectors)
+    groups = list(energy)
+    shares = np.array([energy[g] for g in groups])
+    labels = tuple(groups[i] for i in shares.argmax(axis=0))
+    crossings = tuple(
+        Crossing(speed, abs(root.imag) / (2 * np.pi), p, "onset" if onset else "recovery")
+        for speed, root, p, onset in tracked.crossings
+    )
     return FlutterResult(
         speed=v,
-        eigenvalues=lam,
-        n_modes=n_modes,
+        eigenvalues=tracked.eigenvalues,
+        n_modes=tracked.n_modes,
         mode_labels=labels,
-        crossings=tuple(crossings),
-        divergence_speed=_divergence(model, v, lam, parity),
+        crossings=crossings,
+        divergence_speed=_divergence(model, v, tracked.eigenvalues, tracked.parity),
         reversal_speed=reversal,
         title=title,
-        unstable_at_start=tuple(int(p) for p in np.flatnonzero(unstable[0])),
+        unstable_at_start=tuple(int(p) for p in np.flatnonzero(tracked.unstable[0])),
     )
 
 

@@ -125,14 +125,44 @@ def ase_lti(design: Design, speed: float, actuator: str | None = None) -> contro
     )
 
 
-def ase_airspeed_model(design: Design, actuator: str | None = None) -> AirspeedModel:
+def _motor_map(design: Design, parts: AseParts) -> np.ndarray:
+    """(beta, beta') of the far side of the freeplay seen from the drive: the reduction's
+    output (theta_m/N, omega_m/N) for the EMA; the ground (zero) for the spring."""
+    labels = parts.drive.state_labels
+    out = np.zeros((2, len(labels)))
+    if parts.actuator == "ema":
+        n = design.ema.reduction
+        out[0, next(i for i, x in enumerate(labels) if x.endswith("theta_m"))] = 1.0 / n
+        out[1, next(i for i, x in enumerate(labels) if x.endswith("omega_m"))] = 1.0 / n
+    return out
+
+
+def ase_airspeed_model(
+    design: Design, actuator: str | None = None, *, contact: float = 1.0, offset_input: bool = False
+) -> AirspeedModel:
     """The fast path of :func:`ase_lti`: A(V), B(V) quadratic in V, by block algebra.
 
     x = (x_wing, x_drive); with (beta, beta') = S x_wing and T_hinge = C_d x_d + D_n S x_w
     + D_c beta_cmd:
         A(V) = [[A_w(V) + b_T D_n S, b_T C_d], [B_n S, A_d]],  B(V) = [[b_T D_c, b_g(V)], [B_c, 0]].
+
+    Parameters
+    ----------
+    contact
+        Describing-function gain N in [0, 1] of a hinge freeplay (1: no freeplay, the linear
+        model; 0: the gap always open). The drive then sees the surface through the freeplay,
+        (beta_act, beta_act') = N S x_w + (1 - N) S_m x_d, S_m the far side of the gap (the
+        reduction's output for the EMA, the ground for the spring), so its torque is N times
+        the drive train's. Only the spring and the EMA have a freeplay model.
+    offset_input
+        Add a third input ``beta_offset`` [rad] added to the drive's view of beta_act: the
+        +-delta of a closed gap, for the piecewise-linear time simulation.
     """
     parts = ase_parts(design, actuator)
+    if not 0.0 <= contact <= 1.0:
+        raise ValueError(f"contact: got {contact}, expected a describing-function gain in [0, 1]")
+    if contact < 1.0 and parts.actuator == "sha":
+        raise ValueError("freeplay is modelled for the spring and the EMA hinges, not for the SHA")
     wing = wing_airspeed_model(design, hinge_spring=False, hinge_inertia=parts.hinge_inertia, rate_output=True)
     ad, bd, cd, dd = (np.asarray(m, dtype=float) for m in (parts.drive.A, parts.drive.B, parts.drive.C, parts.drive.D))
     nw, nd = wing.n_states, ad.shape[0]
@@ -140,27 +170,34 @@ def ase_airspeed_model(design: Design, actuator: str | None = None) -> AirspeedM
     if np.any(wing.b[1:, :, i_torque]):
         raise AssertionError("the hinge torque's input matrix must not depend on airspeed")
     b_t = wing.b[0][:, i_torque]
-    select = wing.c[[wing.outputs.index("beta"), wing.outputs.index("beta_dot")]]  # (2, nw)
+    select = contact * wing.c[[wing.outputs.index("beta"), wing.outputs.index("beta_dot")]]  # (2, nw)
+    far = (1.0 - contact) * _motor_map(design, parts)  # (2, nd)
     d_cmd, d_node = dd[:, 0], dd[:, 1:]
     b_cmd, b_node = bd[:, 0], bd[:, 1:]
 
     a = np.zeros((3, nw + nd, nw + nd))
     a[:, :nw, :nw] = wing.a
     a[0, :nw, :nw] += np.outer(b_t, d_node[0] @ select)
-    a[0, :nw, nw:] = np.outer(b_t, cd[0])
+    a[0, :nw, nw:] = np.outer(b_t, cd[0] + d_node[0] @ far)
     a[0, nw:, :nw] = b_node @ select
-    a[0, nw:, nw:] = ad
-    b = np.zeros((3, nw + nd, 2))  # beta_cmd, w_gust
+    a[0, nw:, nw:] = ad + b_node @ far
+    n_in = 3 if offset_input else 2
+    b = np.zeros((3, nw + nd, n_in))  # beta_cmd, w_gust (, beta_offset)
     b[0, :nw, 0] = b_t * d_cmd[0]
     b[0, nw:, 0] = b_cmd
     b[:, :nw, 1] = wing.b[:, :, i_gust]
+    if offset_input:
+        b[0, :nw, 2] = b_t * d_node[0, 0]
+        b[0, nw:, 2] = b_node[:, 0]
     wing_rows = [wing.outputs.index(o) for o in OUTPUTS]
-    c = np.vstack([np.hstack([wing.c[wing_rows], np.zeros((3, nd))]), np.hstack([d_node @ select, cd])])
-    d = np.zeros((c.shape[0], 2))
+    c = np.vstack([np.hstack([wing.c[wing_rows], np.zeros((3, nd))]), np.hstack([d_node @ select, cd + d_node @ far])])
+    d = np.zeros((c.shape[0], n_in))
     d[3:, 0] = d_cmd
+    if offset_input:
+        d[3:, 2] = d_node[:, 0]
     weights = wing.energy_weights.copy()
     if parts.actuator == "spring":  # the spring's strain energy sits on the surface rotation
-        weights[wing.states.index("q_beta")] += -dd[0, 1]
+        weights[wing.states.index("q_beta")] += -dd[0, 1] * contact
     return AirspeedModel(
         a=a,
         b=b,
@@ -168,7 +205,7 @@ def ase_airspeed_model(design: Design, actuator: str | None = None) -> AirspeedM
         d=d,
         # Named as control.interconnect names them: "<block>_<state>".
         states=(*(f"wing_{x}" for x in wing.states), *(f"{parts.drive.name}_{x}" for x in parts.drive.state_labels)),
-        inputs=("beta_cmd", "w_gust"),
+        inputs=("beta_cmd", "w_gust", "beta_offset")[:n_in],
         outputs=(*OUTPUTS, *_drive_outputs(parts)),
         state_groups=(*wing.state_groups, *(["actuator"] * nd)),
         energy_weights=np.concatenate([weights, parts.energy_weights]),

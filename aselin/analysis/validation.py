@@ -1,0 +1,191 @@
+"""Describing function against nonlinear simulation, as a product feature (``aselin validate-lco``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from aselin.analysis.lco import LcoResult, lco_analysis
+from aselin.design import Design, DesignError
+from aselin.sim.freeplay import simulate_freeplay
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+__all__ = ["GustOnset", "LcoValidation", "ValidationPoint", "flutter_branch_onset", "gust_onset", "validate_lco"]
+
+# Initial surface rotations beta0 / delta: the freeplay makes several attractors (a cycle, and
+# rest inside the gap), so each speed is started from several and the largest settled cycle kept.
+START_RATIOS = (2.0, 4.0, 8.0, 16.0)
+
+
+@dataclass(frozen=True)
+class ValidationPoint:
+    speed: float  # [m/s]
+    df_amplitude_ratio: float | None  # largest stable DF cycle at this speed [-]
+    df_frequency_hz: float | None
+    sim_amplitude_ratio: float  # settled cycle of the simulation [-] (below 1: it died out in the gap)
+    sim_frequency_hz: float | None
+    settled: bool
+
+    @property
+    def amplitude_error(self) -> float | None:
+        """(DF - simulation) / simulation [-]."""
+        if self.df_amplitude_ratio is None or self.sim_amplitude_ratio <= 1.0:
+            return None
+        return self.df_amplitude_ratio / self.sim_amplitude_ratio - 1.0
+
+    @property
+    def frequency_error(self) -> float | None:
+        if self.df_frequency_hz is None or self.sim_frequency_hz is None or self.sim_amplitude_ratio <= 1.0:
+            return None
+        return self.df_frequency_hz / self.sim_frequency_hz - 1.0
+
+
+@dataclass(frozen=True)
+class LcoValidation:
+    df: LcoResult  # the describing-function curve
+    points: tuple[ValidationPoint, ...]
+    t_end: float  # [s] simulated from each initial rotation at each speed
+
+    @property
+    def disagreements(self) -> tuple[float, ...]:
+        """Speeds where one method finds a sustained cycle and the other does not [m/s]."""
+        return tuple(
+            p.speed for p in self.points if (p.df_amplitude_ratio is not None) != (p.sim_amplitude_ratio > 1.0)
+        )
+
+    @property
+    def max_amplitude_error(self) -> float | None:
+        errors = [abs(p.amplitude_error) for p in self.points if p.amplitude_error is not None]
+        return max(errors, default=None)
+
+    @property
+    def max_frequency_error(self) -> float | None:
+        errors = [abs(p.frequency_error) for p in self.points if p.frequency_error is not None]
+        return max(errors, default=None)
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "gap_deg": self.df.gap_deg,
+            "actuator": self.df.actuator,
+            "linear_flutter_speed": self.df.linear_flutter_speed,
+            "points": [
+                {
+                    "speed": p.speed,
+                    "df_amplitude_ratio": p.df_amplitude_ratio,
+                    "df_frequency_hz": p.df_frequency_hz,
+                    "sim_amplitude_ratio": p.sim_amplitude_ratio,
+                    "sim_frequency_hz": p.sim_frequency_hz,
+                    "settled": p.settled,
+                    "amplitude_error": p.amplitude_error,
+                    "frequency_error": p.frequency_error,
+                }
+                for p in self.points
+            ],
+            "max_amplitude_error": self.max_amplitude_error,
+            "max_frequency_error": self.max_frequency_error,
+            "disagreements": list(self.disagreements),
+        }
+
+    def plot(self, ax: Axes | None = None):
+        from aselin.plots.lco import plot_lco
+
+        return plot_lco(self.df, ax=ax, validation=self)
+
+
+def largest_stable(df: LcoResult, speed: float) -> tuple[float | None, float | None]:
+    stable = [p for p in df.points if p.stable and p.speed == speed]
+    if not stable:
+        return None, None
+    best = max(stable, key=lambda p: p.amplitude_ratio)
+    return best.amplitude_ratio, best.frequency_hz
+
+
+def validate_lco(
+    design: Design, *, actuator: str | None = None, speeds: np.ndarray | None = None, t_end: float = 30.0
+) -> LcoValidation:
+    """Simulate at 8 speeds (by default spread over the DF's LCO range) and compare."""
+    if design.freeplay is None or design.freeplay.gap_deg <= 0:
+        raise DesignError("freeplay.gap_deg", "expected a gap > 0: validate-lco simulates the freeplay")
+    df = lco_analysis(design, actuator=actuator)
+    if speeds is None:
+        onset = df.onset_speed if df.onset_speed is not None else df.speeds[0]
+        top = df.linear_flutter_speed if df.linear_flutter_speed is not None else df.speeds[-1]
+        speeds = np.linspace(onset + 0.1 * (top - onset), 0.97 * top, 8)
+    speeds = np.asarray(speeds, dtype=float)
+    curve = lco_analysis(design, actuator=actuator, speeds=speeds)
+    delta = design.freeplay.half_gap
+    points = []
+    for v in speeds:
+        runs = [
+            simulate_freeplay(design, float(v), actuator=actuator, beta0=r * delta, t_end=t_end).lco
+            for r in START_RATIOS
+        ]
+        settled = [lco for lco in runs if lco.settled] or runs
+        best = max(settled, key=lambda lco: lco.amplitude_ratio)
+        a, f = largest_stable(curve, float(v))
+        points.append(ValidationPoint(float(v), a, f, best.amplitude_ratio, best.frequency_hz, best.settled))
+    return LcoValidation(df, tuple(points), t_end)
+
+
+def flutter_branch_onset(df: LcoResult) -> float | None:
+    """First speed of the longest stable DF branch, the one that grows into linear flutter
+    (isolated cycles, such as a near-zero-speed hunting or one past flutter, are left out)."""
+    stable = [b for b in df.branches if df.points[b[0]].stable]
+    if not stable:
+        return None
+    branch = max(stable, key=len)
+    return df.points[branch[0]].speed
+
+
+@dataclass(frozen=True)
+class GustOnset:
+    """Lowest speed at which the design gust's response does not die out, for one gap (seed Table 4.1)."""
+
+    gap_deg: float  # [deg]
+    simulated_speed: float | None  # [m/s], bisected to 0.5 % between simulations; None: none up to flutter
+    df_speed: float | None  # [m/s], start of the DF's stable branch that grows into linear flutter
+
+
+def gust_onset(
+    design: Design,
+    gap_deg: float,
+    *,
+    actuator: str | None = None,
+    n_scan: int = 12,
+    t_end: float = 20.0,
+) -> GustOnset:
+    """Scan speeds up to the linear flutter speed with the design gust from rest, then bisect."""
+    from aselin.analysis.flutter import flutter_sweep
+
+    linear = flutter_sweep(design, actuator=actuator).flutter_speed
+    if gap_deg == 0:  # linear: the gust response dies out exactly below the flutter speed
+        return GustOnset(0.0, linear, linear)
+    if design.gust is None:
+        raise DesignError("gust", "missing, expected a table: the onset is that of the design gust")
+    variant = design.with_values({"freeplay.gap_deg": gap_deg})
+    df_speed = flutter_branch_onset(lco_analysis(variant, actuator=actuator))
+    top = linear if linear is not None else design.sweep.v_max
+
+    def sustained(v: float) -> bool:
+        r = simulate_freeplay(variant, v, actuator=actuator, gust_amplitude=design.gust.amplitude, t_end=t_end)
+        return r.lco.amplitude_ratio > 1.0
+
+    scan = np.linspace(0.2 * top, 0.995 * top, n_scan)
+    previous = None
+    for v in scan:
+        if sustained(float(v)):
+            low, high = (previous, float(v)) if previous is not None else (None, float(v))
+            break
+        previous = float(v)
+    else:
+        return GustOnset(gap_deg, None, df_speed)
+    if low is None:
+        return GustOnset(gap_deg, high, df_speed)
+    while high - low > 0.005 * high:
+        mid = 0.5 * (low + high)
+        low, high = (low, mid) if sustained(mid) else (mid, high)
+    return GustOnset(gap_deg, high, df_speed)

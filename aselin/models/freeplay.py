@@ -1,0 +1,67 @@
+"""Hinge freeplay: a dead zone of half-width delta with a stiffness across it.
+
+The total gap is what a load-reversal check measures; delta = gap / 2. For a sinusoidal
+relative rotation of amplitude A across the element, the describing function (equivalent
+stiffness over the stiffness beyond the gap) is
+
+  N(a) = 0                                           for a = A/delta <= 1
+  N(a) = 1 - (2/pi) [asin(1/a) + (1/a) sqrt(1 - 1/a^2)]   for a > 1,
+
+which rises monotonically from 0 to 1. The same factor scales a damper that acts only in
+contact (its fundamental harmonic is reduced by the same integral).
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.optimize import brentq
+
+__all__ = ["FreeplayNonlinearity", "deadzone", "deadzone_gain", "gain_amplitude"]
+
+
+def deadzone(x: ArrayLike, delta: float) -> np.ndarray:
+    """x - delta sign(x) beyond the gap, 0 inside it."""
+    x = np.asarray(x, dtype=float)
+    return np.where(x > delta, x - delta, np.where(x < -delta, x + delta, 0.0))
+
+
+def deadzone_gain(amplitude_ratio: ArrayLike) -> np.ndarray:
+    """N(A/delta) in [0, 1): exact, no division by zero or NaN inside the gap."""
+    a = np.asarray(amplitude_ratio, dtype=float)
+    inv = np.divide(1.0, a, out=np.ones_like(a), where=a > 1.0)  # 1/a, clipped to 1 inside the gap
+    n = 1.0 - (2.0 / np.pi) * (np.arcsin(inv) + inv * np.sqrt(np.clip(1.0 - inv * inv, 0.0, None)))
+    return np.where(a > 1.0, np.clip(n, 0.0, 1.0), 0.0)
+
+
+def gain_amplitude(gain: float) -> float:
+    """The amplitude ratio A/delta whose describing function is ``gain`` (0 < gain < 1)."""
+    if not 0.0 < gain < 1.0:
+        raise ValueError(f"gain: got {gain}, expected a describing-function value strictly between 0 and 1")
+    # N(a) ~ 1 - 4/(pi a) for large a: bracket up to well past that.
+    high = max(10.0, 8.0 / (np.pi * (1.0 - gain)))
+    return float(brentq(lambda a: float(deadzone_gain(a)) - gain, 1.0, high, xtol=1e-12, rtol=1e-12))
+
+
+class FreeplayNonlinearity(control.DescribingFunctionNonlinearity):
+    """Freeplay of total gap ``gap`` [rad] with ``stiffness`` [N m/rad] beyond it, for
+    python-control's describing-function tools."""
+
+    def __init__(self, gap: float, stiffness: float = 1.0):
+        super().__init__()
+        if not (np.isfinite(gap) and gap >= 0):
+            raise ValueError(f"gap: got {gap}, expected a total angular gap >= 0 [rad]")
+        self.delta = 0.5 * gap
+        self.stiffness = stiffness
+
+    def __call__(self, x: float) -> float:
+        return float(self.stiffness * deadzone(x, self.delta))
+
+    def describing_function(self, A: float) -> float:  # python-control's name for the amplitude
+        if self.delta == 0.0:
+            return float(self.stiffness)
+        return float(self.stiffness * deadzone_gain(A / self.delta))
+
+    def _isstatic(self) -> bool:
+        return True

@@ -1,0 +1,74 @@
+"""Describing-function LCO branches, with simulated cycles on them."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from aselin.plots.style import actuator_color, actuator_name, axes_or_new, finish
+
+if TYPE_CHECKING:
+    from aselin.analysis.lco import LcoResult
+    from aselin.analysis.validation import LcoValidation
+
+
+def plot_lco(
+    result: LcoResult, ax: Axes | None = None, *, validation: LcoValidation | None = None, title: str | None = None
+) -> tuple[Figure, Axes]:
+    """Amplitude ratio A/delta of every DF branch against airspeed: stable solid, unstable dashed;
+    simulated settled cycles as markers; the linear flutter speed as a vertical line."""
+    fig, ax = axes_or_new(ax)
+    color = actuator_color(result.actuator)
+    shown = {True: False, False: False}
+    for branch in result.branches:
+        pts = [result.points[i] for i in branch]
+        stable = pts[0].stable
+        ax.plot(
+            [p.speed for p in pts],
+            [p.amplitude_ratio for p in pts],
+            color=color,
+            ls="-" if stable else "--",
+            marker="." if len(pts) == 1 else None,
+            label=None if shown[stable] else f"DF, {'stable' if stable else 'unstable'} LCO",
+        )
+        shown[stable] = True
+    if validation is not None:
+        sustained = [p for p in validation.points if p.sim_amplitude_ratio > 1.0]
+        died = [p for p in validation.points if p.sim_amplitude_ratio <= 1.0]
+        ax.plot(
+            [p.speed for p in sustained],
+            [p.sim_amplitude_ratio for p in sustained],
+            "o",
+            mfc="none",
+            mec="k",
+            label="simulation, settled cycle",
+        )
+        if died:
+            ax.plot(
+                [p.speed for p in died], [1.0] * len(died), "x", color="0.4", label="simulation: died out in the gap"
+            )
+    if result.linear_flutter_speed is not None:
+        ax.axvline(result.linear_flutter_speed, color="0.2", ls=":", lw=1.0)
+        ax.annotate(
+            f"linear flutter {result.linear_flutter_speed:.1f} m/s",
+            (result.linear_flutter_speed, 1.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(-4, -12),
+            textcoords="offset points",
+            ha="right",
+            fontsize=8,
+        )
+    ax.axhline(1.0, color="0.5", lw=0.7)
+    ratios = [p.amplitude_ratio for p in result.points]
+    if ratios and max(ratios) > 5.0:  # a logarithmic axis only where the cycles span decades
+        ax.set_yscale("log")
+    finish(
+        ax,
+        "airspeed V [m/s]",
+        "LCO amplitude A/δ of the relative rotation [–]",
+        title or f"Freeplay LCOs, {actuator_name(result.actuator)} hinge (valid for every gap)",
+    )
+    ax.legend(fontsize=8, loc="upper left")
+    return fig, ax

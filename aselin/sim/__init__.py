@@ -1,0 +1,1 @@
+"""Nonlinear time simulation: the judge of the linear and describing-function predictions."""

@@ -1,0 +1,172 @@
+"""Freeplay: the describing function, the LCO analysis and the nonlinear simulation."""
+
+from __future__ import annotations
+
+import json
+
+import control
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from aselin import gust_response, load_design
+from aselin.analysis.lco import lco_analysis
+from aselin.cli import main
+from aselin.models.freeplay import FreeplayNonlinearity, deadzone, deadzone_gain, gain_amplitude
+from aselin.models.wing import wing_matrices
+from aselin.sim.freeplay import simulate_freeplay
+
+from .conftest import DESIGNS
+
+
+@given(st.floats(0.0, 1e6, allow_nan=False))
+def test_describing_function_lies_in_0_1(a):
+    n = float(deadzone_gain(a))
+    assert np.isfinite(n)
+    assert 0.0 <= n < 1.0 or (a > 1e5 and n <= 1.0)
+    if a <= 1.0:
+        assert n == 0.0  # inside the gap: no stiffness, and no NaN
+
+
+@given(st.floats(1.0, 1e4), st.floats(1.0001, 10.0))
+def test_describing_function_rises_with_amplitude(a, factor):
+    assert deadzone_gain(a * factor) >= deadzone_gain(a)
+
+
+@given(st.floats(10.0, 1e6))
+def test_describing_function_tends_to_one(a):
+    # N(a) = 1 - 4/(pi a) + O(a^-3): the gap matters less and less at large amplitude.
+    assert deadzone_gain(a) == pytest.approx(1 - 4 / (np.pi * a), abs=max(2 / a**3, 1e-14))
+
+
+@given(st.floats(0.01, 0.99))
+def test_gain_amplitude_inverts_the_describing_function(n):
+    assert deadzone_gain(gain_amplitude(n)) == pytest.approx(n, abs=1e-10)
+
+
+@pytest.mark.parametrize("ratio", [0.5, 1.0, 1.2, 2.0, 5.0, 20.0])
+def test_analytic_describing_function_against_harmonic_balance(ratio):
+    # Independent truth: the first Fourier coefficient of k dz(A sin t) / (k A), by quadrature.
+    gap, k = np.radians(0.6), 3.0
+    f = FreeplayNonlinearity(gap, k)
+    amplitude = ratio * f.delta
+    t = np.linspace(0, 2 * np.pi, 20001)[:-1]
+    output = k * deadzone(amplitude * np.sin(t), f.delta)
+    fundamental = 2 * np.mean(output * np.sin(t)) / amplitude
+    assert f.describing_function(amplitude) == pytest.approx(fundamental, rel=1e-6, abs=1e-9)
+    assert f(amplitude) == pytest.approx(k * max(amplitude - f.delta, 0.0))
+
+
+def test_python_control_uses_the_nonlinearity():
+    f = FreeplayNonlinearity(np.radians(0.3), 2.0)
+    amplitudes = np.radians([0.1, 0.3, 1.0])
+    expected = [f.describing_function(a) for a in amplitudes]
+    np.testing.assert_allclose(control.describing_function(f, amplitudes), expected, rtol=1e-12)
+
+
+def test_lco_amplitudes_scale_with_the_gap(literature):
+    a = lco_analysis(literature.with_values({"freeplay.gap_deg": 0.3}), speeds=[50.0, 60.0])
+    b = lco_analysis(literature.with_values({"freeplay.gap_deg": 0.6}), speeds=[50.0, 60.0])
+    assert len(a.points) == len(b.points) >= 2
+    for p, q in zip(a.points, b.points, strict=True):
+        assert p.amplitude_ratio == pytest.approx(q.amplitude_ratio, rel=1e-12)
+        assert q.amplitude_deg == pytest.approx(2 * p.amplitude_deg, rel=1e-12)
+
+
+def test_simulated_cycle_scales_with_the_gap(literature):
+    # No preload and no gust: the freeplay is homogeneous, the response scales with delta exactly.
+    responses = []
+    for gap in (0.3, 0.6):
+        design = literature.with_values({"freeplay.gap_deg": gap})
+        responses.append(simulate_freeplay(design, 60.0, beta0=4 * design.freeplay.half_gap, t_end=8.0))
+    small, large = responses
+    np.testing.assert_allclose(large.beta, 2 * small.beta, rtol=1e-7, atol=1e-12)
+    assert large.lco.amplitude_ratio == pytest.approx(small.lco.amplitude_ratio, rel=1e-7)
+    np.testing.assert_allclose(large.switches, small.switches, atol=1e-9)
+
+
+def test_energy_is_conserved_across_switchings_at_rest_without_damping(literature):
+    """V = 0 and no aerodynamics: only inertia, the wing's stiffness and the hinge spring with its
+    gap. The total energy must stay constant however often the gap opens and closes."""
+    design = literature.with_values({"freeplay.gap_deg": 1.0, "aero.aerodynamic_damping": False})
+    delta = design.freeplay.half_gap
+    r = simulate_freeplay(design, 0.0, beta0=6 * delta, t_end=6.0, dt=1e-3)
+    assert r.switches.size > 40
+    wm = wing_matrices(design, hinge_spring=False)
+    k = design.control_surface.stiffness_per_span * design.wing.semi_span
+    index = [r.state_labels.index(f"wing_{name}") for name in ("q_b", "q_t", "q_beta")]
+    q = r.states[:, index].T
+    q_dot = r.states[:, [r.state_labels.index(f"wing_{name}_dot") for name in ("q_b", "q_t", "q_beta")]].T
+    kinetic = 0.5 * np.einsum("it,ij,jt->t", q_dot, wm.mass, q_dot)
+    strain = 0.5 * np.einsum("it,ij,jt->t", q, wm.stiffness, q) + 0.5 * k * deadzone(r.beta, delta) ** 2
+    energy = kinetic + strain
+    assert np.ptp(energy) < 1e-9 * energy.mean()
+
+
+def test_switching_instants_do_not_depend_on_the_sampling_step(literature):
+    design = literature.with_values({"freeplay.gap_deg": 0.3})
+    beta0 = 4 * design.freeplay.half_gap
+    coarse = simulate_freeplay(design, 55.0, beta0=beta0, t_end=3.0, dt=4e-3)
+    fine = simulate_freeplay(design, 55.0, beta0=beta0, t_end=3.0, dt=5e-4)
+    assert coarse.switches.size == fine.switches.size > 20
+    np.testing.assert_allclose(coarse.switches, fine.switches, atol=1e-9)
+
+
+def test_a_vanishing_gap_gives_the_linear_gust_response(baseline):
+    # The piecewise-linear machinery against python-control's linear forced_response.
+    design = baseline.with_values({"freeplay.gap_deg": 1e-9})
+    nonlinear = simulate_freeplay(design, 60.0, gust_amplitude=10.0, t_end=2.0, dt=2e-3)
+    # forced_response interpolates the input linearly between samples: sample it 10 times finer.
+    linear = gust_response(baseline, 60.0, amplitude=10.0, t_end=2.0, dt=2e-4)
+    for name in ("z_tip", "beta"):
+        reference = getattr(linear, name)[::10]
+        np.testing.assert_allclose(getattr(nonlinear, name), reference, atol=1e-5 * np.abs(reference).max())
+
+
+@pytest.mark.parametrize(("actuator", "speed"), [("spring", 58.0), ("ema", 56.0)])
+def test_df_and_simulation_agree_on_a_reference_case(baseline, actuator, speed):
+    """The documented accuracy (README): at mid-range speeds the DF amplitude is within 12 % and
+    its frequency within 12 % of the simulated settled cycle, for both hinges."""
+    design = baseline.with_values({"freeplay.gap_deg": 0.3})
+    delta = design.freeplay.half_gap
+    df = [p for p in lco_analysis(design, actuator=actuator, speeds=[speed]).points if p.stable]
+    assert len(df) == 1
+    cycles = [simulate_freeplay(design, speed, actuator=actuator, beta0=r * delta, t_end=30.0).lco for r in (2, 16)]
+    sim = max((c for c in cycles if c.settled), key=lambda c: c.amplitude_ratio)
+    assert df[0].amplitude_ratio == pytest.approx(sim.amplitude_ratio, rel=0.12)
+    assert df[0].frequency_hz == pytest.approx(sim.frequency_hz, rel=0.12)
+
+
+def test_lco_cli_json_contract(capsys):
+    args = ["lco", str(DESIGNS / "literature.toml"), "--set", "freeplay.gap_deg=0.3", "--speeds", "40,60", "--json"]
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) == {"gap_deg", "linear_flutter_speed", "onset_speed", "points", "branches"}
+    assert {p["speed"] for p in out["points"]} == {40.0, 60.0}
+    assert all(set(p) == {"speed", "amplitude_ratio", "amplitude_deg", "frequency_hz", "stable"} for p in out["points"])
+    indices = sorted(i for b in out["branches"] for i in b)
+    assert indices == list(range(len(out["points"])))
+    assert out["gap_deg"] == 0.3 and out["onset_speed"] == 40.0
+
+
+def test_lco_cli_rejects_the_sha(capsys):
+    assert main(["lco", str(DESIGNS / "baseline.toml"), "--actuator", "sha"]) == 2
+    assert "SHA has no freeplay model" in capsys.readouterr().err
+
+
+def test_simulate_nonlinear_cli(capsys):
+    args = ["simulate", str(DESIGNS / "literature.toml"), "--speed", "60", "--nonlinear", "--beta0-deg", "0.6"]
+    assert main([*args, "--set", "freeplay.gap_deg=0.3", "--t-end", "10", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) == {"t", "z_tip", "theta_tip", "beta", "peaks", "lco"}
+    assert set(out["lco"]) == {"settled", "amplitude_ratio", "amplitude_deg", "frequency_hz"}
+    assert out["lco"]["amplitude_ratio"] > 1.0
+    assert out["lco"]["amplitude_deg"] == pytest.approx(out["lco"]["amplitude_ratio"] * 0.15, rel=1e-9)
+    assert main([*args]) == 2  # no gap in the design file
+    assert "freeplay.gap_deg" in capsys.readouterr().err
+
+
+def test_freeplay_key_on_both_shipped_designs():
+    for name in ("literature", "baseline"):
+        assert load_design(DESIGNS / f"{name}.toml").freeplay.gap_deg == 0.0
