@@ -88,15 +88,6 @@ def _cmd_flutter(args: argparse.Namespace) -> int:
     return 0
 
 
-def _lco_json(lco) -> dict[str, object]:
-    return {
-        "settled": lco.settled,
-        "amplitude_ratio": lco.amplitude_ratio,
-        "amplitude_deg": lco.amplitude_deg,
-        "frequency_hz": lco.frequency_hz,
-    }
-
-
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from aselin.analysis.gust import gust_response
 
@@ -230,29 +221,11 @@ def _simulate_nonlinear(args: argparse.Namespace, design: Design) -> int:
         gust_length=args.gust_length,
         t_end=args.t_end or 20.0,
     )
-    p, lco = result.peaks, result.lco
+    lco = result.lco
     if args.csv:
-        rows = ["t_s,z_tip_m,theta_tip_rad,beta_rad,relative_rotation_rad"]
-        rows += [
-            f"{t:.6g},{z:.9g},{th:.9g},{b:.9g},{d:.9g}"
-            for t, z, th, b, d in zip(
-                result.t, result.z_tip, result.theta_tip, result.beta, result.relative, strict=True
-            )
-        ]
-        Path(args.csv).write_text("\n".join(rows) + "\n", encoding="utf-8")
+        Path(args.csv).write_text(result.to_csv(), encoding="utf-8")
     if args.json:
-        print(
-            json.dumps(
-                {
-                    "t": result.t.tolist(),
-                    "z_tip": result.z_tip.tolist(),
-                    "theta_tip": result.theta_tip.tolist(),
-                    "beta": result.beta.tolist(),
-                    "peaks": {"z_tip": p.z_tip, "theta_tip": p.theta_tip, "beta": p.beta},
-                    "lco": _lco_json(lco),
-                }
-            )
-        )
+        print(json.dumps(result.to_json()))
     else:
         freq = "none (died out)" if lco.frequency_hz is None else f"{lco.frequency_hz:.3f} Hz"
         print(

@@ -38,6 +38,18 @@ class Peaks:
     theta_tip: float  # [rad]
     beta: float  # [rad]
 
+    @classmethod
+    def of(cls, response: object) -> Peaks:
+        """The peaks of any response with ``z_tip``, ``theta_tip`` and ``beta`` histories."""
+
+        def signed_peak(x: np.ndarray) -> float:
+            return float(x[np.argmax(np.abs(x))])
+
+        return cls(*(signed_peak(getattr(response, s)) for s in SIGNALS))
+
+    def to_json(self) -> dict[str, float]:
+        return {"z_tip": self.z_tip, "theta_tip": self.theta_tip, "beta": self.beta}
+
 
 @dataclass(frozen=True)
 class GustResponse:
@@ -55,20 +67,16 @@ class GustResponse:
 
     @property
     def peaks(self) -> Peaks:
-        def signed_peak(x: np.ndarray) -> float:
-            return float(x[np.argmax(np.abs(x))])
-
-        return Peaks(*(signed_peak(getattr(self, s)) for s in SIGNALS))
+        return Peaks.of(self)
 
     def to_json(self) -> dict[str, object]:
         """The JSON contract of ``aselin simulate --json``."""
-        p = self.peaks
         return {
             "t": self.t.tolist(),
             "z_tip": self.z_tip.tolist(),
             "theta_tip": self.theta_tip.tolist(),
             "beta": self.beta.tolist(),
-            "peaks": {"z_tip": p.z_tip, "theta_tip": p.theta_tip, "beta": p.beta},
+            "peaks": self.peaks.to_json(),
         }
 
     def to_csv(self) -> str:

@@ -39,6 +39,14 @@ class Lco:
     amplitude_deg: float  # the same in degrees
     frequency_hz: float | None  # from the zero crossings of Delta - mean; None if it died out
 
+    def to_json(self) -> dict[str, object]:
+        return {
+            "settled": self.settled,
+            "amplitude_ratio": self.amplitude_ratio,
+            "amplitude_deg": self.amplitude_deg,
+            "frequency_hz": self.frequency_hz,
+        }
+
 
 @dataclass(frozen=True)
 class NonlinearResponse:
@@ -59,10 +67,26 @@ class NonlinearResponse:
 
     @property
     def peaks(self) -> Peaks:
-        def signed_peak(x: np.ndarray) -> float:
-            return float(x[np.argmax(np.abs(x))])
+        return Peaks.of(self)
 
-        return Peaks(*(signed_peak(getattr(self, s)) for s in SIGNALS))
+    def to_json(self) -> dict[str, object]:
+        """The JSON contract of ``aselin simulate --nonlinear --json``."""
+        return {
+            "t": self.t.tolist(),
+            "z_tip": self.z_tip.tolist(),
+            "theta_tip": self.theta_tip.tolist(),
+            "beta": self.beta.tolist(),
+            "peaks": self.peaks.to_json(),
+            "lco": self.lco.to_json(),
+        }
+
+    def to_csv(self) -> str:
+        rows = ["t_s,z_tip_m,theta_tip_rad,beta_rad,relative_rotation_rad"]
+        rows += [
+            f"{t:.6g},{z:.9g},{th:.9g},{b:.9g},{d:.9g}"
+            for t, z, th, b, d in zip(self.t, self.z_tip, self.theta_tip, self.beta, self.relative, strict=True)
+        ]
+        return "\n".join(rows) + "\n"
 
     def plot(self, axes=None):
         from aselin.plots.gust import plot_gust_responses
