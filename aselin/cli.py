@@ -233,6 +233,13 @@ def _simulate_nonlinear(args: argparse.Namespace, design: Design) -> int:
             f"freeplay at V = {result.speed:g} m/s, {result.t[-1]:g} s, {result.switches.size} gap switchings\n"
             f"  settled cycle: A/delta = {lco.amplitude_ratio:.4f} ({lco.amplitude_deg:.4f} deg), {freq}"
             + ("" if lco.settled else " (not settled)")
+            + (
+                ""
+                if result.limit_use is None
+                else f"\n  EMA peak current command {100 * result.limit_use[0]:.0f} % of its limit, "
+                f"peak motor speed {100 * result.limit_use[1]:.0f} % of its limit"
+                + (" -- LIMITS EXCEEDED: saturation is not simulated yet" if result.limits_exceeded else "")
+            )
         )
     return 0
 

@@ -24,6 +24,7 @@ from aselin import __version__
 from aselin.analysis.actuators import (
     StiffnessResult,
     dynamic_stiffness,
+    freeplay_stiffness,
     loaded_actuator,
     loop_responses,
     loop_root_loci,
@@ -379,6 +380,22 @@ def _actuator_section(
                 f"fig_{number}_ema_{what}_step_mechanical_mode.png",
                 f"Seed fig. {number.replace('_', '.')}: unit {what} step with and without the first mechanical mode.",
             )
+    if "ema" in kinds:
+        with_freeplay = freeplay_stiffness(design, FREEPLAY_RATIOS, stiffness.frequency_hz)
+        section.add_figure(
+            plot_stiffness(
+                with_freeplay,
+                compliance=True,
+                marks=marks,
+                title="EMA compliance β/T through a hinge freeplay (describing function)",
+            )[0],
+            out,
+            "fig_3_27_ema_compliance_freeplay.png",
+            "Seed figs. 3.24–3.27: compliance of the EMA seen through its hinge freeplay, from the describing "
+            "function, for sinusoids of amplitude A across the gap of 1.2, 2, 5 and 20 half-gaps (the same "
+            "curves for every gap). Near the gap the actuator all but lets go of the surface; the freeplay "
+            "is outside the position loop, so the loop cannot stiffen it.",
+        )
     if "sha" in kinds:
         sha_only = StiffnessResult(stiffness.frequency_hz, ("sha",), stiffness.stiffness[-1:])
         section.add_figure(
@@ -529,6 +546,7 @@ def _flutter_section(design: Design, out: Path, progress: Callable[[str], None])
 
 
 FREEPLAY_GAPS_DEG = (0.3, 0.6, 1.0)  # the gaps the report studies besides none
+FREEPLAY_RATIOS = (1.2, 2.0, 5.0, 20.0)  # A/delta of the describing-function stiffness curves
 
 
 def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]) -> tuple[_Section, dict[str, object]]:
@@ -618,6 +636,16 @@ def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]
                 for g in FREEPLAY_GAPS_DEG
             ]
             labels = [f"gap {g:g}°" for g in FREEPLAY_GAPS_DEG]
+            summary["gust_response_limit_use"] = [
+                {"gap_deg": g, "current": r.limit_use[0], "speed": r.limit_use[1]}
+                for g, r in zip(FREEPLAY_GAPS_DEG, responses, strict=True)
+                if r.limit_use is not None
+            ]
+            limit_text = "; ".join(
+                f"{g:g}°: current {100 * r.limit_use[0]:.0f} %, speed {100 * r.limit_use[1]:.0f} %"
+                for g, r in zip(FREEPLAY_GAPS_DEG, responses, strict=True)
+                if r.limit_use is not None
+            )
             section.add_figure(
                 plot_gust_responses(
                     responses,
@@ -629,7 +657,9 @@ def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]
                 "fig_4_21_freeplay_gust_responses.png",
                 "Seed figs. 4.21–4.37: tip deflection, twist and control rotation after the design gust with "
                 "several gaps, below the linear flutter speed: the linear model would let it die out, the "
-                "freeplay sustains a limit cycle whose amplitude scales with the gap.",
+                "freeplay sustains a limit cycle whose amplitude scales with the gap. Peak EMA current command "
+                "and motor speed against their limits (not simulated as saturations yet: above 100 % the real "
+                f"actuator would be limited): {limit_text or 'n/a'}.",
             )
             spectra = [
                 amplitude_spectrum(r.t[r.t > 3.0], r.z_tip[r.t > 3.0], lbl)

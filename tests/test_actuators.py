@@ -165,3 +165,19 @@ def test_stiffness_json_contract(baseline):
     assert set(out) == {"frequency_hz", "ema", "sha"}
     assert set(out["ema"]) == {"magnitude", "phase_deg"}
     assert len(out["sha"]["magnitude"]) == 2
+
+
+def test_freeplay_stiffness_limits(baseline):
+    # Large cycles barely see the gap (N -> 1): the stiffness tends to the EMA's own above the
+    # loops' band; far above the motor's modes it is the drive train scaled by N.
+    from aselin.analysis.actuators import freeplay_stiffness
+    from aselin.models.freeplay import deadzone_gain
+
+    f = np.array([1.0, 5.5, 30.0, 2e4])
+    r = freeplay_stiffness(baseline, [1e4, 2.0], f)
+    np.testing.assert_allclose(r.curve("ema, A/δ = 10000"), r.curve("ema"), rtol=2e-3)
+    ema = baseline.ema
+    drive_train = ema.transmission_stiffness + 2j * np.pi * f[-1] * ema.transmission_damping
+    assert r.curve("ema, A/δ = 2")[-1] / (float(deadzone_gain(2.0)) * drive_train) == pytest.approx(1.0, rel=1e-3)
+    with pytest.raises(ValueError, match="A/delta > 1"):
+        freeplay_stiffness(baseline, [0.5], f)

@@ -118,6 +118,7 @@ ACTUATOR_FIGURES = {
     "fig_3_21_ema_command_step_mechanical_mode.png",
     "fig_3_31_sha_stiffness.png",
     "fig_3_32_ema_vs_sha_stiffness.png",
+    "fig_3_27_ema_compliance_freeplay.png",
 }
 
 DESIGN_FIGURES = {"fig_4_6_real_part.png", "fig_4_7_root_locus.png", "fig_4_8_damping.png", "fig_4_9_frequency.png"}

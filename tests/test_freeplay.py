@@ -170,3 +170,19 @@ def test_simulate_nonlinear_cli(capsys):
 def test_freeplay_key_on_both_shipped_designs():
     for name in ("literature", "baseline"):
         assert load_design(DESIGNS / f"{name}.toml").freeplay.gap_deg == 0.0
+
+
+def test_ema_limit_use_is_measured_and_scales_with_the_gap(baseline):
+    # Homogeneity again: from beta0 = 4 delta the commands scale with the gap, so their use of
+    # the limits does too; the spring has no limits to report.
+    uses = []
+    for gap in (0.3, 0.6):
+        design = baseline.with_values({"freeplay.gap_deg": gap})
+        r = simulate_freeplay(design, 60.0, beta0=4 * design.freeplay.half_gap, t_end=3.0)
+        uses.append(np.array(r.limit_use))
+    np.testing.assert_allclose(uses[1], 2 * uses[0], rtol=1e-6)
+    assert uses[0].min() > 0
+    spring = simulate_freeplay(
+        baseline.with_values({"freeplay.gap_deg": 0.3}), 60.0, actuator="spring", beta0=0.01, t_end=1.0
+    )
+    assert spring.limit_use is None and not spring.limits_exceeded

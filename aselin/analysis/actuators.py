@@ -226,3 +226,32 @@ def loop_root_loci(design: Design) -> tuple[RootLocus, RootLocus]:
     loops = design_loops(design)
     models = loop_models(design.ema, loops.gains, surface_inertia(design))
     return _root_locus("speed", models.speed_open), _root_locus("position", models.position_open)
+
+
+def freeplay_stiffness(
+    design: Design, amplitude_ratios: ArrayLike, frequency_hz: ArrayLike | None = None
+) -> StiffnessResult:
+    """Describing-function dynamic stiffness of the EMA seen through its hinge freeplay, for
+    sinusoids of relative amplitude A/delta across the gap (seed figs. 3.24-3.27, 3.33).
+
+    Labels are ``"ema"`` (no freeplay) and ``"ema, A/delta = a"``; with a gap of 2 delta the
+    curves hold for every gap.
+    """
+    from aselin.models.actuator import close_output_node, through_freeplay
+    from aselin.models.ase import _motor_map, ase_parts
+    from aselin.models.freeplay import deadzone_gain
+
+    f = _grid(frequency_hz)
+    parts = ase_parts(design, "ema")
+    far = _motor_map(design, parts)
+    labels, curves = ["ema"], [stiffness_of(actuator_lti(design, "ema"), f)]
+    for ratio in np.asarray(amplitude_ratios, dtype=float):
+        gain = float(deadzone_gain(ratio))
+        if gain <= 0:
+            raise ValueError(
+                f"amplitude_ratios: got {ratio}, expected A/delta > 1 (inside the gap there is no stiffness)"
+            )
+        sys = close_output_node(through_freeplay(parts.drive, far, gain), 0.0, "ema_freeplay")
+        labels.append(f"ema, A/δ = {ratio:g}")
+        curves.append(stiffness_of(sys, f))
+    return StiffnessResult(frequency_hz=f, labels=tuple(labels), stiffness=np.array(curves))

@@ -18,7 +18,7 @@ import control
 import numpy as np
 
 from aselin.design import Design, DesignError
-from aselin.models.actuator import NODE_INPUTS
+from aselin.models.actuator import NODE_INPUTS, through_freeplay
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.wing import OUTPUTS, wing_airspeed_model, wing_lti
 
@@ -153,7 +153,8 @@ def ase_airspeed_model(
         model; 0: the gap always open). The drive then sees the surface through the freeplay,
         (beta_act, beta_act') = N S x_w + (1 - N) S_m x_d, S_m the far side of the gap (the
         reduction's output for the EMA, the ground for the spring), so its torque is N times
-        the drive train's. Only the spring and the EMA have a freeplay model.
+        the drive train's (:func:`aselin.models.actuator.through_freeplay`). Only the spring
+        and the EMA have a freeplay model.
     offset_input
         Add a third input ``beta_offset`` [rad] added to the drive's view of beta_act: the
         +-delta of a closed gap, for the piecewise-linear time simulation.
@@ -163,24 +164,24 @@ def ase_airspeed_model(
         raise ValueError(f"contact: got {contact}, expected a describing-function gain in [0, 1]")
     if contact < 1.0 and parts.actuator == "sha":
         raise ValueError("freeplay is modelled for the spring and the EMA hinges, not for the SHA")
+    drive = through_freeplay(parts.drive, _motor_map(design, parts), contact) if contact < 1.0 else parts.drive
     wing = wing_airspeed_model(design, hinge_spring=False, hinge_inertia=parts.hinge_inertia, rate_output=True)
-    ad, bd, cd, dd = (np.asarray(m, dtype=float) for m in (parts.drive.A, parts.drive.B, parts.drive.C, parts.drive.D))
+    ad, bd, cd, dd = (np.asarray(m, dtype=float) for m in (drive.A, drive.B, drive.C, drive.D))
     nw, nd = wing.n_states, ad.shape[0]
     i_gust, i_torque = wing.inputs.index("w_gust"), wing.inputs.index("T_hinge")
     if np.any(wing.b[1:, :, i_torque]):
         raise AssertionError("the hinge torque's input matrix must not depend on airspeed")
     b_t = wing.b[0][:, i_torque]
-    select = contact * wing.c[[wing.outputs.index("beta"), wing.outputs.index("beta_dot")]]  # (2, nw)
-    far = (1.0 - contact) * _motor_map(design, parts)  # (2, nd)
+    select = wing.c[[wing.outputs.index("beta"), wing.outputs.index("beta_dot")]]  # (2, nw)
     d_cmd, d_node = dd[:, 0], dd[:, 1:]
     b_cmd, b_node = bd[:, 0], bd[:, 1:]
 
     a = np.zeros((3, nw + nd, nw + nd))
     a[:, :nw, :nw] = wing.a
     a[0, :nw, :nw] += np.outer(b_t, d_node[0] @ select)
-    a[0, :nw, nw:] = np.outer(b_t, cd[0] + d_node[0] @ far)
+    a[0, :nw, nw:] = np.outer(b_t, cd[0])
     a[0, nw:, :nw] = b_node @ select
-    a[0, nw:, nw:] = ad + b_node @ far
+    a[0, nw:, nw:] = ad
     n_in = 3 if offset_input else 2
     b = np.zeros((3, nw + nd, n_in))  # beta_cmd, w_gust (, beta_offset)
     b[0, :nw, 0] = b_t * d_cmd[0]
@@ -190,14 +191,14 @@ def ase_airspeed_model(
         b[0, :nw, 2] = b_t * d_node[0, 0]
         b[0, nw:, 2] = b_node[:, 0]
     wing_rows = [wing.outputs.index(o) for o in OUTPUTS]
-    c = np.vstack([np.hstack([wing.c[wing_rows], np.zeros((3, nd))]), np.hstack([d_node @ select, cd + d_node @ far])])
+    c = np.vstack([np.hstack([wing.c[wing_rows], np.zeros((3, nd))]), np.hstack([d_node @ select, cd])])
     d = np.zeros((c.shape[0], n_in))
     d[3:, 0] = d_cmd
     if offset_input:
         d[3:, 2] = d_node[:, 0]
     weights = wing.energy_weights.copy()
     if parts.actuator == "spring":  # the spring's strain energy sits on the surface rotation
-        weights[wing.states.index("q_beta")] += -dd[0, 1] * contact
+        weights[wing.states.index("q_beta")] += -dd[0, 1]  # already N times the spring
     return AirspeedModel(
         a=a,
         b=b,

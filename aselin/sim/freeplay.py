@@ -20,6 +20,7 @@ from scipy.optimize import brentq
 
 from aselin.analysis.gust import SIGNALS, Peaks
 from aselin.design import Design, DesignError
+from aselin.models.airspeed import AirspeedModel
 from aselin.models.ase import _motor_map, ase_airspeed_model, ase_parts
 
 if TYPE_CHECKING:
@@ -64,6 +65,12 @@ class NonlinearResponse:
     lco: Lco
     states: np.ndarray  # (n_samples, n_states) the model's state at each sample
     state_labels: tuple[str, ...]
+    limit_use: tuple[float, float] | None = None  # EMA: peak |i_cmd|/current_limit, peak |omega_m|/speed_limit
+
+    @property
+    def limits_exceeded(self) -> bool:
+        """The EMA's current or speed limit was passed (they are not simulated as saturations)."""
+        return self.limit_use is not None and max(self.limit_use) > 1.0
 
     @property
     def peaks(self) -> Peaks:
@@ -209,7 +216,8 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
     region = POSITIVE if value > delta else NEGATIVE if value < -delta else GAP
     t_grid = np.arange(0.0, t_end + 0.5 * dt, dt)
     samples = np.empty((t_grid.size, n))
-    samples[0] = z[:n]
+    regions = np.empty(t_grid.size, dtype=int)
+    samples[0], regions[0] = z[:n], region
     switches: list[float] = []
     t = 0.0
     for k in range(1, t_grid.size):
@@ -241,10 +249,11 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
             switches.append(t)
         if t_gust and t >= t_gust:
             z[n], z[n + 1] = 1.0, 0.0  # the gust has passed: its generator no longer matters
-        samples[k] = z[:n]
+        samples[k], regions[k] = z[:n], region
     y = samples @ held.c.T
     out = {name: y[:, held.outputs.index(name)] for name in SIGNALS}
     relative = samples @ g
+    limits = _limit_use(design, kind, samples=samples, regions=regions, models=(held, free), delta=delta)
     return NonlinearResponse(
         t=t_grid,
         z_tip=out["z_tip"],
@@ -258,4 +267,32 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
         lco=_extract_lco(t_grid, relative, delta),
         states=samples,
         state_labels=held.states,
+        limit_use=limits,
     )
+
+
+def _limit_use(
+    design: Design,
+    kind: str,
+    *,
+    samples: np.ndarray,
+    regions: np.ndarray,
+    models: tuple[AirspeedModel, AirspeedModel],
+    delta: float,
+) -> tuple[float, float] | None:
+    """Peak |current command| / current limit and peak |motor speed| / speed limit (EMA only).
+
+    The simulation does not saturate them yet; these ratios say whether it should have: above 1,
+    the real actuator would have been limited and the linear-loop result is optimistic.
+    """
+    if kind != "ema":
+        return None
+    held, free = models
+    out = np.empty((samples.shape[0], 2))
+    rows = [held.outputs.index("i_cmd"), held.outputs.index("omega_m")]
+    for region, model, shift in ((GAP, free, 0.0), (POSITIVE, held, delta), (NEGATIVE, held, -delta)):
+        mask = regions == region
+        if mask.any():
+            out[mask] = samples[mask] @ model.c[rows].T + shift * model.d[rows, 2]
+    ema = design.ema
+    return float(np.abs(out[:, 0]).max() / ema.current_limit), float(np.abs(out[:, 1]).max() / ema.speed_limit)
