@@ -547,6 +547,7 @@ def _flutter_section(design: Design, out: Path, progress: Callable[[str], None])
 
 FREEPLAY_GAPS_DEG = (0.3, 0.6, 1.0)  # the gaps the report studies besides none
 FREEPLAY_RATIOS = (1.2, 2.0, 5.0, 20.0)  # A/delta of the describing-function stiffness curves
+SINE_RATIOS, SINE_HZ = (2.0, 5.0, 20.0), 2.0  # command amplitudes (in delta) and frequency of the sine test
 
 
 def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]) -> tuple[_Section, dict[str, object]]:
@@ -602,6 +603,37 @@ def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]
                 f"<td>{num(p.df_frequency_hz)}</td><td>{num(p.sim_frequency_hz)}</td>"
                 f"<td>{pct(p.amplitude_error)}</td><td>{pct(p.frequency_error)}</td></tr>"
             )
+    if design.ema is not None:
+        progress("  freeplay: sine-excited EMA on the wing at rest")
+        spectra = []
+        for ratio in SINE_RATIOS:
+            r = simulate_freeplay(
+                with_gap,
+                0.0,
+                actuator="ema",
+                command_amplitude=ratio * with_gap.freeplay.half_gap,
+                command_frequency_hz=SINE_HZ,
+                t_end=24.0,
+                dt=1e-3,
+            )
+            late = r.t >= 8.0  # 32 whole periods after the transient
+            spectra.append(amplitude_spectrum(r.t[late], r.beta[late], f"command amplitude {ratio:g} δ"))
+        section.add_figure(
+            plot_spectra(
+                spectra,
+                unit="deg",
+                scale=np.degrees(1.0),
+                log=True,
+                f_max=25.0,
+                title=f"Surface rotation under a {SINE_HZ:g} Hz command, {gap:g}° freeplay, wing at rest",
+            )[0],
+            out,
+            "fig_3_26_sine_fft.png",
+            "Seed figs. 3.24–3.26: spectrum of the surface rotation when the EMA on the wing at rest (V = 0) "
+            f"follows a {SINE_HZ:g} Hz sinusoidal command through its {gap:g}° freeplay. The freeplay's odd "
+            f"harmonics stand at {3 * SINE_HZ:g} and {5 * SINE_HZ:g} Hz, relatively strongest for the small "
+            "commands that barely cross the gap; the other lines are the wing's modes excited by the impacts.",
+        )
     section.tables.append(
         "<table>\n<caption>DF against simulation (errors = DF/simulation − 1, where both find a cycle; a DF "
         "cycle with no simulated one, or the reverse, is a disagreement)</caption>\n" + "\n".join(rows) + "\n</table>"

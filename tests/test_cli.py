@@ -119,6 +119,7 @@ ACTUATOR_FIGURES = {
     "fig_3_31_sha_stiffness.png",
     "fig_3_32_ema_vs_sha_stiffness.png",
     "fig_3_27_ema_compliance_freeplay.png",
+    "fig_3_26_sine_fft.png",
 }
 
 DESIGN_FIGURES = {"fig_4_6_real_part.png", "fig_4_7_root_locus.png", "fig_4_8_damping.png", "fig_4_9_frequency.png"}

@@ -186,3 +186,20 @@ def test_ema_limit_use_is_measured_and_scales_with_the_gap(baseline):
         baseline.with_values({"freeplay.gap_deg": 0.3}), 60.0, actuator="spring", beta0=0.01, t_end=1.0
     )
     assert spring.limit_use is None and not spring.limits_exceeded
+
+
+def test_sine_command_through_freeplay_makes_odd_harmonics(baseline):
+    # The wing at rest follows a 2 Hz command through the EMA. With a vanishing gap the system
+    # is linear and the 3rd harmonic is absent; with 0.3 deg it appears.
+    def third_harmonic(gap):
+        design = baseline.with_values({"freeplay.gap_deg": gap})
+        r = simulate_freeplay(design, 0.0, command_amplitude=np.radians(0.3), command_frequency_hz=2.0, t_end=16.0)
+        late = r.t >= 8.0
+        from aselin.analysis.gust import amplitude_spectrum
+
+        s = amplitude_spectrum(r.t[late], r.beta[late])
+        at = [s.amplitude[np.argmin(np.abs(s.frequency_hz - f))] for f in (2.0, 6.0)]
+        return at[1] / at[0]
+
+    assert third_harmonic(1e-9) < 1e-3
+    assert third_harmonic(0.3) > 1e-2

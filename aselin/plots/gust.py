@@ -52,14 +52,20 @@ def plot_spectra(
     unit: str = "mm",
     scale: float = 1e3,
     title: str | None = None,
+    log: bool = False,
 ) -> tuple[Figure, Axes]:
-    """Amplitude spectra, one line per signal."""
+    """Amplitude spectra, one line per signal (``log``: a logarithmic amplitude axis)."""
     fig, ax = axes_or_new(ax)
     for k, s in enumerate(spectra):
         keep = s.frequency_hz <= f_max
         ax.plot(s.frequency_hz[keep], s.amplitude[keep] * scale, color=mode_color(k), lw=1.0, label=s.label)
     finish(ax, "frequency f [Hz]", f"amplitude [{unit}]", title)
     ax.set_xlim(0, f_max)
-    ax.set_ylim(bottom=0)
+    if log:  # harmonics decades below the fundamental
+        ax.set_yscale("log")
+        peak = max(float(s.amplitude.max()) for s in spectra) * scale
+        ax.set_ylim(peak * 1e-5, peak * 2)
+    else:
+        ax.set_ylim(bottom=0)
     ax.legend(fontsize=8)
     return fig, ax

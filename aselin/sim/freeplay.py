@@ -126,16 +126,24 @@ def _edge_function(s: float, m: np.ndarray, z: np.ndarray, gz: np.ndarray, edge:
     return float(gz @ (scipy.linalg.expm(m * s) @ z)) - edge
 
 
-def _augmented(a: np.ndarray, offset: np.ndarray, gust: np.ndarray | None, omega: float) -> np.ndarray:
-    """z = (x, cos Wt, sin Wt, 1): x' = A x + offset + gust (1 - cos Wt), one linear system."""
+EXTRA = 5  # generator states appended to x: cos Wt, sin Wt (gust), 1, cos Wc t, sin Wc t (command)
+
+
+def _augmented(
+    a: np.ndarray, *, offset: np.ndarray, gust: np.ndarray | None, omega: float, command: np.ndarray, omega_c: float
+) -> np.ndarray:
+    """z = (x, cos Wt, sin Wt, 1, cos Wc t, sin Wc t):
+    x' = A x + offset + gust (1 - cos Wt) + command sin Wc t, one linear system."""
     n = a.shape[0]
-    m = np.zeros((n + 3, n + 3))
+    m = np.zeros((n + EXTRA, n + EXTRA))
     m[:n, :n] = a
     m[:n, n + 2] = offset
     if gust is not None:
         m[:n, n + 2] += gust
         m[:n, n] -= gust
         m[n, n + 1], m[n + 1, n] = -omega, omega
+    m[:n, n + 4] = command
+    m[n + 3, n + 4], m[n + 4, n + 3] = -omega_c, omega_c
     return m
 
 
@@ -147,12 +155,15 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
     beta0: float = 0.0,
     gust_amplitude: float | None = None,
     gust_length: float | None = None,
+    command_amplitude: float = 0.0,
+    command_frequency_hz: float = 1.0,
     t_end: float = 20.0,
     dt: float = 2e-3,
 ) -> NonlinearResponse:
-    """Nonlinear response at ``speed`` [m/s] from an initial surface rotation ``beta0`` [rad]
-    and/or the 1-cosine gust (``gust_amplitude`` [m/s], ``gust_length`` [m], the design's
-    ``[gust]`` length by default), sampled every ``dt`` [s] up to ``t_end`` [s].
+    """Nonlinear response at ``speed`` [m/s] from an initial surface rotation ``beta0`` [rad],
+    the 1-cosine gust (``gust_amplitude`` [m/s], ``gust_length`` [m], the design's ``[gust]``
+    length by default) and/or a sinusoidal command beta_cmd = ``command_amplitude`` [rad]
+    sin(2 pi ``command_frequency_hz`` t), sampled every ``dt`` [s] up to ``t_end`` [s].
 
     Each linear piece is propagated exactly by the matrix exponential of an augmented state
     that carries the gust generator; an edge crossed within a sample step is located by
@@ -174,7 +185,7 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
     nw = n - parts.drive.nstates
     beta_row = held.c[held.outputs.index("beta")]
     g = np.concatenate([np.zeros(nw), _motor_map(design, parts)[0]]) - beta_row  # Delta = g . x
-    gz = np.concatenate([g, np.zeros(3)])
+    gz = np.concatenate([g, np.zeros(EXTRA)])
 
     amplitude = 0.0 if gust_amplitude is None else float(gust_amplitude)
     if amplitude:
@@ -189,8 +200,14 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
     omega = 2 * np.pi / t_gust if t_gust else 0.0
     a = {GAP: free.state_matrix(speed), POSITIVE: held.state_matrix(speed), NEGATIVE: held.state_matrix(speed)}
     offset = {GAP: np.zeros(n), POSITIVE: delta * b[:, 2], NEGATIVE: -delta * b[:, 2]}
+    if not (np.isfinite(command_amplitude) and command_frequency_hz > 0):
+        raise ValueError("command: expected a finite amplitude [rad] and a positive frequency [Hz]")
+    command_col = command_amplitude * b[:, 0]
+    omega_c = 2 * np.pi * command_frequency_hz
     systems = {
-        (r, phase): _augmented(a[r], offset[r], gust_col if phase else None, omega)
+        (r, phase): _augmented(
+            a[r], offset=offset[r], gust=gust_col if phase else None, omega=omega, command=command_col, omega_c=omega_c
+        )
         for r in (GAP, POSITIVE, NEGATIVE)
         for phase in (True, False)
     }
@@ -209,9 +226,9 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
             return [(delta, POSITIVE), (-delta, NEGATIVE)]
         return [(delta if region == POSITIVE else -delta, GAP)]
 
-    z = np.zeros(n + 3)
+    z = np.zeros(n + EXTRA)
     z[held.states.index("wing_q_beta")] = beta0
-    z[n], z[n + 2] = 1.0, 1.0  # cos(0), the constant
+    z[n], z[n + 2], z[n + 3] = 1.0, 1.0, 1.0  # cos(0) of the gust, the constant, cos(0) of the command
     value = float(gz @ z)
     region = POSITIVE if value > delta else NEGATIVE if value < -delta else GAP
     t_grid = np.arange(0.0, t_end + 0.5 * dt, dt)
