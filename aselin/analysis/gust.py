@@ -18,7 +18,16 @@ from aselin.models.ase import ase_lti
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["GustResponse", "Peaks", "Spectrum", "amplitude_spectrum", "gust_response", "one_minus_cosine"]
+__all__ = [
+    "GustResponse",
+    "Peaks",
+    "Spectrum",
+    "amplitude_spectrum",
+    "gust_response",
+    "history_csv",
+    "history_json",
+    "one_minus_cosine",
+]
 
 SIGNALS = ("z_tip", "theta_tip", "beta")
 
@@ -51,6 +60,23 @@ class Peaks:
         return {"z_tip": self.z_tip, "theta_tip": self.theta_tip, "beta": self.beta}
 
 
+def history_json(response: object) -> dict[str, object]:
+    """t, z_tip, theta_tip, beta and their peaks: the JSON every simulated response shares."""
+    out: dict[str, object] = {"t": response.t.tolist()}
+    out.update({name: getattr(response, name).tolist() for name in SIGNALS})
+    out["peaks"] = Peaks.of(response).to_json()
+    return out
+
+
+def history_csv(response: object, *extra: tuple[str, np.ndarray]) -> str:
+    """CSV of t, the extra columns given as (header, values), then z_tip, theta_tip and beta."""
+    headers = ["t_s", *(h for h, _ in extra), "z_tip_m", "theta_tip_rad", "beta_rad"]
+    columns = [response.t, *(v for _, v in extra), *(getattr(response, name) for name in SIGNALS)]
+    rows = [",".join(headers)]
+    rows += [",".join([f"{row[0]:.6g}", *(f"{x:.9g}" for x in row[1:])]) for row in zip(*columns, strict=True)]
+    return "\n".join(rows) + "\n"
+
+
 @dataclass(frozen=True)
 class GustResponse:
     """Tip deflection, tip twist and control rotation after a 1-cosine gust."""
@@ -71,21 +97,10 @@ class GustResponse:
 
     def to_json(self) -> dict[str, object]:
         """The JSON contract of ``aselin simulate --json``."""
-        return {
-            "t": self.t.tolist(),
-            "z_tip": self.z_tip.tolist(),
-            "theta_tip": self.theta_tip.tolist(),
-            "beta": self.beta.tolist(),
-            "peaks": self.peaks.to_json(),
-        }
+        return history_json(self)
 
     def to_csv(self) -> str:
-        rows = ["t_s,w_gust_m_per_s,z_tip_m,theta_tip_rad,beta_rad"]
-        rows += [
-            f"{t:.6g},{w:.9g},{z:.9g},{th:.9g},{b:.9g}"
-            for t, w, z, th, b in zip(self.t, self.w_gust, self.z_tip, self.theta_tip, self.beta, strict=True)
-        ]
-        return "\n".join(rows) + "\n"
+        return history_csv(self, ("w_gust_m_per_s", self.w_gust))
 
     def plot(self, axes=None):
         from aselin.plots.gust import plot_gust_responses

@@ -18,7 +18,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import brentq
 
-from aselin.analysis.gust import SIGNALS, Peaks
+from aselin.analysis.gust import SIGNALS, Peaks, history_csv, history_json
 from aselin.design import Design, DesignError
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.ase import _motor_map, ase_airspeed_model, ase_parts
@@ -78,22 +78,10 @@ class NonlinearResponse:
 
     def to_json(self) -> dict[str, object]:
         """The JSON contract of ``aselin simulate --nonlinear --json``."""
-        return {
-            "t": self.t.tolist(),
-            "z_tip": self.z_tip.tolist(),
-            "theta_tip": self.theta_tip.tolist(),
-            "beta": self.beta.tolist(),
-            "peaks": self.peaks.to_json(),
-            "lco": self.lco.to_json(),
-        }
+        return {**history_json(self), "lco": self.lco.to_json()}
 
     def to_csv(self) -> str:
-        rows = ["t_s,z_tip_m,theta_tip_rad,beta_rad,relative_rotation_rad"]
-        rows += [
-            f"{t:.6g},{z:.9g},{th:.9g},{b:.9g},{d:.9g}"
-            for t, z, th, b, d in zip(self.t, self.z_tip, self.theta_tip, self.beta, self.relative, strict=True)
-        ]
-        return "\n".join(rows) + "\n"
+        return history_csv(self, ("relative_rotation_rad", self.relative))
 
     def plot(self, axes=None):
         from aselin.plots.gust import plot_gust_responses
