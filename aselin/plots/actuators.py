@@ -106,7 +106,7 @@ def plot_loop_bode(result: LoopResponse, loop: Literal["speed", "position"]) -> 
     # Show the open-loop phase on the branch that starts between -360 and 0 degrees.
     phase -= 360.0 * np.floor(phase[0] / 360.0 + 1.0) if phase[0] > 0 else 0.0
     axes[1].semilogx(f, phase, color="tab:blue", label="open loop L")
-    axes[1].semilogx(f, np.degrees(np.angle(closed)), color="tab:orange", label="closed loop T")
+    axes[1].semilogx(f, np.degrees(np.unwrap(np.angle(closed))), color="tab:orange", label="closed loop T")
     axes[1].axhline(-180.0, color="0.3", lw=0.8)
     crossing = int(np.argmin(np.abs(np.abs(open_) - 1.0)))
     axes[1].annotate(

@@ -146,6 +146,23 @@ def plot_root_locus(result: FlutterResult, ax: Axes | None = None) -> tuple[Figu
             color=mode_color(p),
         )
     ax.axvline(0.0, color="0.3", lw=0.8)
+    wing = [p for p in range(result.n_modes) if result.mode_labels[p] in _MODE_STYLES]
+    if wing and len(wing) < result.n_modes:
+        # Actuator roots (current loop, drive-train mode) lie far out: frame the wing's modes.
+        lam_w = result.eigenvalues[:, wing]
+        re_min, im_max = min(float(lam_w.real.min()), -1.0), float(np.abs(lam_w.imag).max())
+        re_max = max(float(lam_w.real.max()), 0.0)
+        span = re_max - re_min
+        ax.set_xlim(re_min - 0.1 * span, re_max + 0.1 * span)
+        ax.set_ylim(-0.05 * im_max, 1.15 * im_max)
+        ax.text(
+            0.01,
+            0.01,
+            "framed on the wing's modes; actuator roots may lie outside",
+            transform=ax.transAxes,
+            fontsize=8,
+            color="0.3",
+        )
     fig.colorbar(points, ax=ax, label=SPEED_LABEL)
     finish(ax, "Re λ [1/s]", "Im λ [rad/s]", f"Root locus against airspeed: {result.title}" if result.title else None)
     return fig, ax
