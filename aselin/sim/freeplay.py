@@ -12,7 +12,6 @@ continued from it, so the switching does not depend on the sampling step.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
@@ -22,9 +21,6 @@ from aselin.analysis.gust import SIGNALS, Peaks, history_csv, history_json
 from aselin.design import Design, DesignError
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.ase import _motor_map, ase_airspeed_model, ase_parts
-
-if TYPE_CHECKING:
-    pass
 
 __all__ = ["Lco", "NonlinearResponse", "simulate_freeplay"]
 
