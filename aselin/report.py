@@ -33,7 +33,7 @@ from aselin.analysis.actuators import (
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
 from aselin.analysis.gust import amplitude_spectrum, gust_response
 from aselin.analysis.loops import LoopDesign, design_loops
-from aselin.analysis.validation import flutter_branch_onset, gust_onset, validate_lco
+from aselin.analysis.validation import flutter_branch_onset, gust_onsets, validate_lco
 from aselin.design import Design
 from aselin.plots.actuators import plot_stiffness
 from aselin.plots.flutter import (
@@ -642,7 +642,7 @@ def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]
     if design.gust is not None:
         kind = design.actuator
         progress(f"  freeplay: gust onset by gap ({kind})")
-        onsets = [gust_onset(design, g, actuator=kind) for g in (0.0, *FREEPLAY_GAPS_DEG)]
+        onsets = gust_onsets(design, (0.0, *FREEPLAY_GAPS_DEG), actuator=kind)
         summary["gust_onset"] = [
             {"gap_deg": o.gap_deg, "simulated_speed": o.simulated_speed, "df_speed": o.df_speed} for o in onsets
         ]

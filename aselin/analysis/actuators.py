@@ -238,12 +238,12 @@ def freeplay_stiffness(
     curves hold for every gap.
     """
     from aselin.models.actuator import close_output_node, through_freeplay
-    from aselin.models.ase import _motor_map, ase_parts
+    from aselin.models.ase import ase_parts, far_side_map
     from aselin.models.freeplay import deadzone_gain
 
     f = _grid(frequency_hz)
     parts = ase_parts(design, "ema")
-    far = _motor_map(design, parts)
+    far = far_side_map(design, parts)
     labels, curves = ["ema"], [stiffness_of(actuator_lti(design, "ema"), f)]
     for ratio in np.asarray(amplitude_ratios, dtype=float):
         gain = float(deadzone_gain(ratio))

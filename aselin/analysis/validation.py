@@ -14,7 +14,7 @@ from aselin.sim.freeplay import simulate_freeplay
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["GustOnset", "LcoValidation", "ValidationPoint", "flutter_branch_onset", "gust_onset", "validate_lco"]
+__all__ = ["GustOnset", "LcoValidation", "ValidationPoint", "flutter_branch_onset", "gust_onsets", "validate_lco"]
 
 # Initial surface rotations beta0 / delta: the freeplay makes several attractors (a cycle, and
 # rest inside the gap), so each speed is started from several and the largest settled cycle kept.
@@ -150,42 +150,54 @@ class GustOnset:
     df_speed: float | None  # [m/s], start of the DF's stable branch that grows into linear flutter
 
 
-def gust_onset(
+def gust_onsets(
     design: Design,
-    gap_deg: float,
+    gaps_deg: tuple[float, ...],
     *,
     actuator: str | None = None,
     n_scan: int = 12,
     t_end: float = 20.0,
-) -> GustOnset:
-    """Scan speeds up to the linear flutter speed with the design gust from rest, then bisect."""
+) -> tuple[GustOnset, ...]:
+    """For each gap: scan speeds up to the linear flutter speed with the design gust from rest,
+    then bisect. The linear flutter speed and the DF onset (homogeneous: the same for every
+    gap) are computed once."""
     from aselin.analysis.flutter import flutter_sweep
 
     linear = flutter_sweep(design, actuator=actuator).flutter_speed
-    if gap_deg == 0:  # linear: the gust response dies out exactly below the flutter speed
-        return GustOnset(0.0, linear, linear)
-    if design.gust is None:
-        raise DesignError("gust", "missing, expected a table: the onset is that of the design gust")
-    variant = design.with_values({"freeplay.gap_deg": gap_deg})
-    df_speed = flutter_branch_onset(lco_analysis(variant, actuator=actuator))
+    if any(g > 0 for g in gaps_deg):
+        if design.gust is None:
+            raise DesignError("gust", "missing, expected a table: the onset is that of the design gust")
+        some_gap = next(g for g in gaps_deg if g > 0)
+        df_speed = flutter_branch_onset(
+            lco_analysis(design.with_values({"freeplay.gap_deg": some_gap}), actuator=actuator)
+        )
     top = linear if linear is not None else design.sweep.v_max
+    out = []
+    for gap_deg in gaps_deg:
+        if gap_deg == 0:  # linear: the gust response dies out exactly below the flutter speed
+            out.append(GustOnset(0.0, linear, linear))
+            continue
+        variant = design.with_values({"freeplay.gap_deg": gap_deg})
 
-    def sustained(v: float) -> bool:
-        r = simulate_freeplay(variant, v, actuator=actuator, gust_amplitude=design.gust.amplitude, t_end=t_end)
-        return r.lco.amplitude_ratio > 1.0
+        def sustained(v: float, variant: Design = variant) -> bool:
+            r = simulate_freeplay(variant, v, actuator=actuator, gust_amplitude=design.gust.amplitude, t_end=t_end)
+            return r.lco.amplitude_ratio > 1.0
 
-    scan = np.linspace(0.2 * top, 0.995 * top, n_scan)
+        out.append(GustOnset(gap_deg, _lowest_sustained(sustained, top, n_scan), df_speed))
+    return tuple(out)
+
+
+def _lowest_sustained(sustained, top: float, n_scan: int) -> float | None:
+    """Lowest speed (to 0.5 %) below ``top`` at which ``sustained`` holds: a scan, then bisection."""
     previous = None
-    for v in scan:
+    for v in np.linspace(0.2 * top, 0.995 * top, n_scan):
         if sustained(float(v)):
-            low, high = (previous, float(v)) if previous is not None else (None, float(v))
-            break
+            if previous is None:
+                return float(v)
+            low, high = previous, float(v)
+            while high - low > 0.005 * high:
+                mid = 0.5 * (low + high)
+                low, high = (low, mid) if sustained(mid) else (mid, high)
+            return high
         previous = float(v)
-    else:
-        return GustOnset(gap_deg, None, df_speed)
-    if low is None:
-        return GustOnset(gap_deg, high, df_speed)
-    while high - low > 0.005 * high:
-        mid = 0.5 * (low + high)
-        low, high = (low, mid) if sustained(mid) else (mid, high)
-    return GustOnset(gap_deg, high, df_speed)
+    return None

@@ -125,7 +125,7 @@ def ase_lti(design: Design, speed: float, actuator: str | None = None) -> contro
     )
 
 
-def _motor_map(design: Design, parts: AseParts) -> np.ndarray:
+def far_side_map(design: Design, parts: AseParts) -> np.ndarray:
     """(beta, beta') of the far side of the freeplay seen from the drive: the reduction's
     output (theta_m/N, omega_m/N) for the EMA; the ground (zero) for the spring."""
     labels = parts.drive.state_labels
@@ -164,7 +164,7 @@ def ase_airspeed_model(
         raise ValueError(f"contact: got {contact}, expected a describing-function gain in [0, 1]")
     if contact < 1.0 and parts.actuator == "sha":
         raise ValueError("freeplay is modelled for the spring and the EMA hinges, not for the SHA")
-    drive = through_freeplay(parts.drive, _motor_map(design, parts), contact) if contact < 1.0 else parts.drive
+    drive = through_freeplay(parts.drive, far_side_map(design, parts), contact) if contact < 1.0 else parts.drive
     wing = wing_airspeed_model(design, hinge_spring=False, hinge_inertia=parts.hinge_inertia, rate_output=True)
     ad, bd, cd, dd = (np.asarray(m, dtype=float) for m in (drive.A, drive.B, drive.C, drive.D))
     nw, nd = wing.n_states, ad.shape[0]

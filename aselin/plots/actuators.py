@@ -9,7 +9,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from aselin.plots.style import ACTUATOR_COLORS, actuator_color, actuator_name, axes_or_new, finish, mode_color
+from aselin.plots.style import ACTUATORS, actuator_color, actuator_name, axes_or_new, finish, mode_color
 
 if TYPE_CHECKING:
     from aselin.analysis.actuators import LoopResponse, RootLocus, StepResponse, StiffnessResult
@@ -41,7 +41,7 @@ def plot_stiffness(
     for k, label in enumerate(result.labels):
         s = result.curve(label)
         value = 1.0 / s if compliance else s
-        color = actuator_color(label) if label in ACTUATOR_COLORS else mode_color(k + 1)
+        color = actuator_color(label) if label in ACTUATORS else mode_color(k + 1)
         axes[0].loglog(f, np.abs(value), color=color, label=actuator_name(label))
         axes[1].semilogx(f, np.degrees(np.angle(value)), color=color)
     for name, freq in (marks or {}).items():

@@ -31,26 +31,18 @@ def finish(ax: Axes, xlabel: str, ylabel: str, title: str | None = None) -> None
     ax.grid(True, alpha=0.3)
 
 
-# One colour per actuator across the whole report.
-ACTUATOR_COLORS = {
-    "spring": "tab:green",
-    "ema": "tab:blue",
-    "ema without mechanical mode": "tab:cyan",
-    "sha": "tab:red",
+# One colour and one display name per actuator across the whole report.
+ACTUATORS = {
+    "spring": ("tab:green", "spring (literature)"),
+    "ema": ("tab:blue", "EMA"),
+    "ema without mechanical mode": ("tab:cyan", "EMA, rigid drive train"),
+    "sha": ("tab:red", "SHA"),
 }
 
 
 def actuator_color(label: str) -> str:
-    return ACTUATOR_COLORS.get(label, "tab:gray")
-
-
-ACTUATOR_NAMES = {
-    "spring": "spring (literature)",
-    "ema": "EMA",
-    "ema without mechanical mode": "EMA, rigid drive train",
-    "sha": "SHA",
-}
+    return ACTUATORS.get(label, ("tab:gray", label))[0]
 
 
 def actuator_name(label: str) -> str:
-    return ACTUATOR_NAMES.get(label, label)
+    return ACTUATORS.get(label, ("tab:gray", label))[1]

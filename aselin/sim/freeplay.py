@@ -20,7 +20,7 @@ from scipy.optimize import brentq
 from aselin.analysis.gust import SIGNALS, Peaks, history_csv, history_json
 from aselin.design import Design, DesignError
 from aselin.models.airspeed import AirspeedModel
-from aselin.models.ase import _motor_map, ase_airspeed_model, ase_parts
+from aselin.models.ase import ase_airspeed_model, ase_parts, far_side_map
 
 __all__ = ["Lco", "NonlinearResponse", "simulate_freeplay"]
 
@@ -168,7 +168,7 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
     n = held.n_states
     nw = n - parts.drive.nstates
     beta_row = held.c[held.outputs.index("beta")]
-    g = np.concatenate([np.zeros(nw), _motor_map(design, parts)[0]]) - beta_row  # Delta = g . x
+    g = np.concatenate([np.zeros(nw), far_side_map(design, parts)[0]]) - beta_row  # Delta = g . x
     gz = np.concatenate([g, np.zeros(EXTRA)])
 
     amplitude = 0.0 if gust_amplitude is None else float(gust_amplitude)
