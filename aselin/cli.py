@@ -96,6 +96,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         return _simulate_nonlinear(args, design)
     if args.beta0_deg is not None:
         raise DesignError("--beta0-deg", "an initial surface rotation needs --nonlinear")
+    if not args.limits:
+        raise DesignError("--no-limits", "the actuator limits are only simulated with --nonlinear")
     result = gust_response(
         design,
         args.speed,
@@ -220,6 +222,7 @@ def _simulate_nonlinear(args: argparse.Namespace, design: Design) -> int:
         gust_amplitude=amplitude,
         gust_length=args.gust_length,
         t_end=args.t_end or 20.0,
+        saturate=args.limits,
     )
     lco = result.lco
     if args.csv:
@@ -236,9 +239,13 @@ def _simulate_nonlinear(args: argparse.Namespace, design: Design) -> int:
             + (
                 ""
                 if result.limit_use is None
-                else f"\n  EMA peak current command {100 * result.limit_use[0]:.0f} % of its limit, "
-                f"peak motor speed {100 * result.limit_use[1]:.0f} % of its limit"
-                + (" -- LIMITS EXCEEDED: saturation is not simulated yet" if result.limits_exceeded else "")
+                else f"\n  EMA peak current demand {100 * result.limit_use[0]:.0f} % of its limit, "
+                f"peak speed demand {100 * result.limit_use[1]:.0f} % of its limit"
+                + (
+                    (" (the limits were applied)" if result.saturated else " -- limits NOT applied (--no-limits)")
+                    if result.limits_reached
+                    else ""
+                )
             )
         )
     return 0
@@ -282,6 +289,9 @@ def _cmd_validate_lco(args: argparse.Namespace) -> int:
     def pct(x: float | None) -> str:
         return "-" if x is None else f"{100 * x:+.1f} %"
 
+    def size(x: float | None) -> str:
+        return "-" if x is None else f"{100 * x:.1f} %"
+
     lines = [
         f"DF against nonlinear simulation ({result.t_end:g} s from beta0 = 2, 4, 8, 16 delta; largest settled cycle), "
         f"{result.df.actuator} hinge, "
@@ -294,13 +304,17 @@ def _cmd_validate_lco(args: argparse.Namespace) -> int:
             return "-" if x is None else format(x, fmt)
 
         lines.append(
-            f"    {p.speed:11.2f}  {num(p.df_amplitude_ratio, '10.4f')}  {p.sim_amplitude_ratio:11.4f}  "
+            f"    {p.speed:11.2f}  {num(p.df_amplitude_ratio, '10.4f')}  "
+            f"{p.sim_amplitude_ratio:10.4f}{' *'[not p.settled]}  "
             f"{num(p.df_frequency_hz, '9.3f')}  {num(p.sim_frequency_hz, '10.3f')}  {pct(p.amplitude_error):>13}  "
             f"{pct(p.frequency_error):>13}"
         )
     lines.append(
-        f"  largest errors: amplitude {pct(result.max_amplitude_error)}, frequency {pct(result.max_frequency_error)}"
+        f"  largest errors (magnitude): amplitude {size(result.max_amplitude_error)}, "
+        f"frequency {size(result.max_frequency_error)}"
     )
+    if not all(p.settled for p in result.points):
+        lines.append(f"  * no start settled within {result.t_end:g} s: the last window of a transient, not compared")
     print("\n".join(lines))
     return 0
 
@@ -332,6 +346,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--csv", metavar="FILE", help="also write the time histories as CSV")
     p.add_argument("--nonlinear", action="store_true", help="with the hinge freeplay of [freeplay] (gap > 0)")
     p.add_argument("--beta0-deg", type=float, metavar="X", help="initial surface rotation [deg] (with --nonlinear)")
+    p.add_argument(
+        "--no-limits",
+        dest="limits",
+        action="store_false",
+        help="EMA with --nonlinear: keep its current and speed commands unlimited (linear loops)",
+    )
     p.set_defaults(run=_cmd_simulate)
 
     p = sub.add_parser("lco", help="limit cycles of the hinge freeplay by describing function")

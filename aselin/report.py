@@ -44,7 +44,7 @@ from aselin.plots.flutter import (
     plot_vf_vg,
     plot_vg,
 )
-from aselin.plots.gust import plot_gust_responses, plot_spectra
+from aselin.plots.gust import plot_gust_responses, plot_limited_response, plot_spectra
 from aselin.plots.style import actuator_name
 from aselin.sim.freeplay import simulate_freeplay
 
@@ -268,6 +268,58 @@ def _zoom(poles: np.ndarray, limit: float) -> tuple[tuple[float, float], tuple[f
     return (-r, 0.2 * r), (-r, r)
 
 
+def _freeplay_share(result: StiffnessResult, flutter_hz: float | None, ratio: float) -> str:
+    """The change of |S| at the flutter frequency that a cycle of A/delta = ``ratio`` brings, per actuator."""
+    if not flutter_hz:
+        return ""
+    at = int(np.argmin(np.abs(result.frequency_hz - flutter_hz)))
+    parts = []
+    for kind in ("ema", "sha"):
+        bare, gapped = (abs(result.curve(label)[at]) for label in (kind, f"{kind}, A/δ = {ratio:g}"))
+        parts.append(f"{actuator_name(kind)} {bare:.3g} → {gapped:.3g} N m/rad ({100 * (gapped / bare - 1):+.0f} %)")
+    return f": at the flutter frequency ({flutter_hz:.2f} Hz) and A/δ = {ratio:g}, " + ", ".join(parts)
+
+
+def _ema_against_sha(
+    design: Design, section: _Section, out: Path, stiffness: StiffnessResult, *, flutter_hz: float | None
+) -> None:
+    """Seed figs. 3.32 and 3.33: the EMA against the SHA, without and with freeplay."""
+    marks = {f"flutter {flutter_hz:.2f} Hz": flutter_hz} if flutter_hz else None
+    both = StiffnessResult(stiffness.frequency_hz, ("ema", "sha"), stiffness.stiffness[[0, -1]])
+    section.add_figure(
+        plot_stiffness(both, marks=marks, title="Dynamic stiffness: EMA against SHA")[0],
+        out,
+        "fig_3_32_ema_vs_sha_stiffness.png",
+        "Seed fig. 3.32: EMA against SHA. The EMA is stiffer at very low and at high frequency, the SHA "
+        "between; their phases differ most where it matters for flutter: the EMA lags below its "
+        "position-loop band, the SHA leads.",
+    )
+    ratios = FREEPLAY_RATIOS[1:3]
+    curves = [freeplay_stiffness(design, ratios, stiffness.frequency_hz, kind=k) for k in ("ema", "sha")]
+    compared = StiffnessResult(
+        stiffness.frequency_hz,
+        curves[0].labels + curves[1].labels,
+        np.concatenate([c.stiffness for c in curves]),
+    )
+    section.add_figure(
+        plot_stiffness(
+            compared,
+            marks=marks,
+            by_actuator=True,
+            title="Dynamic stiffness with and without hinge freeplay: EMA against SHA",
+        )[0],
+        out,
+        "fig_3_33_ema_vs_sha_freeplay.png",
+        "Seed fig. 3.33: the EMA and the SHA without freeplay (solid) and seen through their hinge freeplay "
+        f"(describing function) for cycles of A/δ = {ratios[0]:g} and {ratios[1]:g} across the gap. The gap "
+        "scales the spring behind it (the EMA's drive train, the SHA's oil column) by the DF gain N, so it "
+        "costs most where the actuator is nearly that spring and least where its loops set the stiffness"
+        + _freeplay_share(compared, flutter_hz, ratios[0])
+        + ". At low frequency the gap cuts the EMA's integral action short: its stiffness no longer "
+        "grows as 1/f and its lag shrinks.",
+    )
+
+
 def _actuator_section(
     design: Design, out: Path, progress: Callable[[str], None], flutter_hz: float | None
 ) -> tuple[_Section, dict[str, object]]:
@@ -407,15 +459,7 @@ def _actuator_section(
             "4β_eA²/V·r² above the valve's band, then the piston inertia.",
         )
     if set(kinds) == {"ema", "sha"}:
-        both = StiffnessResult(stiffness.frequency_hz, ("ema", "sha"), stiffness.stiffness[[0, -1]])
-        section.add_figure(
-            plot_stiffness(both, marks=marks, title="Dynamic stiffness: EMA against SHA")[0],
-            out,
-            "fig_3_32_ema_vs_sha_stiffness.png",
-            "Seed fig. 3.32: EMA against SHA. The EMA is stiffer at very low and at high frequency, the SHA "
-            "between; their phases differ most where it matters for flutter: the EMA lags below its "
-            "position-loop band, the SHA leads.",
-        )
+        _ema_against_sha(design, section, out, stiffness, flutter_hz=flutter_hz)
     if flutter_hz:
         at = dynamic_stiffness(design, kinds, [flutter_hz])
         section.tables.append(_stiffness_table(at, design.wing.semi_span))
@@ -564,7 +608,7 @@ def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]
         f"cycle (the freeplay makes several attractors). Gap {gap:g}°.",
     )
     summary: dict[str, object] = {"validation_gap_deg": gap}
-    kinds = ["spring"] + (["ema"] if design.ema is not None else [])
+    kinds = ["spring"] + [k for k in ("ema", "sha") if getattr(design, k) is not None]
     rows = [
         "<tr><th>hinge</th><th>speed [m/s]</th><th>DF A/δ</th><th>simulated A/δ</th><th>DF f [Hz]</th>"
         "<th>simulated f [Hz]</th><th>amplitude error</th><th>frequency error</th></tr>"
@@ -593,13 +637,15 @@ def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]
             f"fig_lco_{kind}.png",
             f"DF LCO branches of the {actuator_name(kind)} hinge (stable solid, unstable dashed) with the "
             "simulated settled cycles. A cycle lives between the onset of the stable branch and the linear "
-            "flutter speed, where the DF amplitude grows without bound; crosses mark speeds where every "
-            "simulation died out inside the gap.",
+            "flutter speed, where the DF amplitude grows without bound; crosses mark speeds where no "
+            "simulation settled on a cycle (all died out in the gap, or were still changing after "
+            f"{validation.t_end:g} s).",
         )
         for p in validation.points:
             rows.append(
                 f"<tr><td>{html.escape(actuator_name(kind))}</td><td>{p.speed:.2f}</td>"
-                f"<td>{num(p.df_amplitude_ratio)}</td><td>{p.sim_amplitude_ratio:.4g}</td>"
+                f"<td>{num(p.df_amplitude_ratio)}</td>"
+                f"<td>{p.sim_amplitude_ratio:.4g}{'' if p.settled else ' (not settled)'}</td>"
                 f"<td>{num(p.df_frequency_hz)}</td><td>{num(p.sim_frequency_hz)}</td>"
                 f"<td>{pct(p.amplitude_error)}</td><td>{pct(p.frequency_error)}</td></tr>"
             )
@@ -689,10 +735,12 @@ def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]
                 "fig_4_21_freeplay_gust_responses.png",
                 "Seed figs. 4.21–4.37: tip deflection, twist and control rotation after the design gust with "
                 "several gaps, below the linear flutter speed: the linear model would let it die out, the "
-                "freeplay sustains a limit cycle whose amplitude scales with the gap. Peak EMA current command "
-                "and motor speed against their limits (not simulated as saturations yet: above 100 % the real "
-                f"actuator would be limited): {limit_text or 'n/a'}.",
+                "freeplay sustains a limit cycle whose amplitude scales with the gap. Peak EMA current and speed "
+                "demand (before the limits, which are simulated) against the limits: "
+                f"{limit_text or 'n/a'}.",
             )
+            if kind == "ema":
+                _limits_figure(design, section, out, summary, speed)
             spectra = [
                 amplitude_spectrum(r.t[r.t > 3.0], r.z_tip[r.t > 3.0], lbl)
                 for r, lbl in zip(responses, labels, strict=True)
@@ -705,6 +753,44 @@ def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]
                 "and its harmonics (the freeplay's odd harmonics appear at 3f).",
             )
     return section, summary
+
+
+LIMIT_GUST_FACTOR = 2.0  # the design gust times this, to show the EMA's limits at work
+
+
+def _limits_figure(design: Design, section: _Section, out: Path, summary: dict, speed: float) -> None:
+    """The EMA with and without its current and speed limits, after a gust that reaches them."""
+    gap = FREEPLAY_GAPS_DEG[0]
+    with_gap = design.with_values({"freeplay.gap_deg": gap})
+    gust = LIMIT_GUST_FACTOR * design.gust.amplitude
+    limited, linear = (
+        simulate_freeplay(with_gap, speed, gust_amplitude=gust, t_end=6.0, saturate=s) for s in (True, False)
+    )
+    peak = [float(np.degrees(np.abs(r.beta).max())) for r in (limited, linear)]
+    summary["limited_gust"] = {
+        "gust_amplitude": gust,
+        "speed": speed,
+        "gap_deg": gap,
+        "current_use": limited.limit_use[0],
+        "speed_use": limited.limit_use[1],
+        "peak_beta_deg_limited": peak[0],
+        "peak_beta_deg_linear": peak[1],
+    }
+    section.add_figure(
+        plot_limited_response(
+            limited,
+            linear,
+            title=f"EMA limits: {gust:g} m/s gust at V = {speed:.1f} m/s, {gap:g}° freeplay",
+        )[0],
+        out,
+        "fig_ema_limits.png",
+        f"The EMA's current ({design.ema.current_limit:g} A) and motor-speed ({design.ema.speed_limit:g} rad/s) "
+        f"limits at work: a gust of {LIMIT_GUST_FACTOR:g} × the design gust asks "
+        f"{100 * limited.limit_use[0]:.0f} % of the current and {100 * limited.limit_use[1]:.0f} % of the speed. "
+        f"Limited, the actuator gives way and the surface peaks at {peak[0]:.2f}° against {peak[1]:.2f}° with "
+        "linear loops. Once the demand is back within the limits the back-calculation anti-windup has kept the "
+        "speed integral near its unlimited value, and the two responses come together on the same freeplay cycle.",
+    )
 
 
 def write_report(design: Design, out: Path, progress: Callable[[str], None] = lambda _msg: None) -> Path:

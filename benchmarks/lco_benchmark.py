@@ -3,9 +3,11 @@
     python benchmarks/lco_benchmark.py [--speeds 100] [--actuator ema]
 
 Both over the same speeds, in one run: the DF (every LCO at every speed, stable and unstable)
-and one nonlinear simulation per speed (30 s from beta0 = 4 delta, the settled cycle) - which
-finds only the stable cycles, one attractor at a time, so it is the DF's lower bound of cost.
-Target (issue 5): the DF at least 100 times faster.
+and nonlinear simulations (30 s each, the settled cycle), which find only stable cycles, one
+attractor per start. Two simulation costs are printed: one start per speed (beta0 = 4 delta),
+the lower bound, and the four starts (2, 4, 8, 16 delta) that ``aselin validate-lco`` needs
+because one start misses attractors. Target (issue 5): the DF at least 100 times faster than
+the lower bound.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import numpy as np
 from aselin import load_design
 from aselin.analysis.lco import lco_analysis
 from aselin.analysis.loops import design_loops
+from aselin.analysis.validation import START_RATIOS
 from aselin.sim.freeplay import simulate_freeplay
 
 DESIGN = Path(__file__).resolve().parents[1] / "designs" / "baseline.toml"
@@ -28,7 +31,7 @@ DESIGN = Path(__file__).resolve().parents[1] / "designs" / "baseline.toml"
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--speeds", type=int, default=100)
-    parser.add_argument("--actuator", choices=["spring", "ema"], default="ema")
+    parser.add_argument("--actuator", choices=["spring", "ema", "sha"], default="ema")
     args = parser.parse_args()
 
     design = load_design(DESIGN, {"freeplay.gap_deg": 0.3})
@@ -40,18 +43,27 @@ def main() -> int:
     df = lco_analysis(design, actuator=args.actuator, speeds=speeds)
     t_df = time.perf_counter() - start
 
-    start = time.perf_counter()
     delta = design.freeplay.half_gap
-    cycles = [
-        simulate_freeplay(design, float(v), actuator=args.actuator, beta0=4 * delta, t_end=30.0).lco for v in speeds
-    ]
-    t_sim = time.perf_counter() - start
+    t_start: dict[float, float] = {}
+    cycles = {}
+    for r in START_RATIOS:
+        start = time.perf_counter()
+        cycles[r] = [
+            simulate_freeplay(design, float(v), actuator=args.actuator, beta0=r * delta, t_end=30.0).lco for v in speeds
+        ]
+        t_start[r] = time.perf_counter() - start
+    t_one, t_all = t_start[4.0], sum(t_start.values())
+    sustained = sum(
+        any(cycles[r][i].settled and cycles[r][i].amplitude_ratio > 1 for r in cycles) for i in range(speeds.size)
+    )
 
     print(f"LCO curve of the {args.actuator} hinge over {args.speeds} speeds (0.3 deg freeplay)")
-    print(f"  describing function   {t_df:8.3f} s   ({len(df.points)} cycles, stable and unstable)")
-    print(f"  simulation sweep      {t_sim:8.3f} s   ({sum(c.amplitude_ratio > 1 for c in cycles)} sustained cycles)")
-    ratio = t_sim / t_df
-    print(f"  simulation / DF = {ratio:.0f}x   (target >= 100)")
+    print(f"  describing function           {t_df:8.3f} s   ({len(df.points)} cycles, stable and unstable)")
+    one = sum(c.settled and c.amplitude_ratio > 1 for c in cycles[4.0])
+    print(f"  simulation, one start (4 δ)   {t_one:8.3f} s   ({one} settled cycles)")
+    print(f"  simulation, four starts       {t_all:8.3f} s   (a settled cycle at {sustained} speeds)")
+    ratio = t_one / t_df
+    print(f"  simulation / DF = {ratio:.0f}x with one start (target >= 100), {t_all / t_df:.0f}x with four")
     return 0 if ratio >= 100 else 1
 
 

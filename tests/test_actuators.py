@@ -181,3 +181,20 @@ def test_freeplay_stiffness_limits(baseline):
     assert r.curve("ema, A/δ = 2")[-1] / (float(deadzone_gain(2.0)) * drive_train) == pytest.approx(1.0, rel=1e-3)
     with pytest.raises(ValueError, match="A/delta > 1"):
         freeplay_stiffness(baseline, [0.5], f)
+
+
+def test_sha_freeplay_stiffness_limits(baseline):
+    # N -> 1 gives the SHA's own stiffness. Far above the valve (80 Hz) the column's far end
+    # stands still, so S = N k_oil - J_p w^2: the gap scales the oil column, not the piston,
+    # which sits on the surface side.
+    from aselin.analysis.actuators import freeplay_stiffness
+    from aselin.models.freeplay import deadzone_gain
+    from aselin.models.sha import oil_column_stiffness, piston_inertia
+
+    f = np.array([1.0, 5.5, 3e3])
+    r = freeplay_stiffness(baseline, [1e4, 2.0], f, kind="sha")
+    np.testing.assert_allclose(r.curve("sha, A/δ = 10000"), r.curve("sha"), rtol=2e-3)
+    sha = baseline.sha
+    inertia = piston_inertia(sha) * (2 * np.pi * f[-1]) ** 2
+    expected = float(deadzone_gain(2.0)) * oil_column_stiffness(sha)
+    assert (r.curve("sha, A/δ = 2")[-1].real + inertia) / expected == pytest.approx(1.0, rel=5e-3)

@@ -118,6 +118,7 @@ ACTUATOR_FIGURES = {
     "fig_3_21_ema_command_step_mechanical_mode.png",
     "fig_3_31_sha_stiffness.png",
     "fig_3_32_ema_vs_sha_stiffness.png",
+    "fig_3_33_ema_vs_sha_freeplay.png",
     "fig_3_27_ema_compliance_freeplay.png",
     "fig_3_26_sine_fft.png",
 }
@@ -127,8 +128,10 @@ DESIGN_FIGURES = {"fig_4_6_real_part.png", "fig_4_7_root_locus.png", "fig_4_8_da
 ASE_FIGURES = {
     "fig_lco_spring.png",
     "fig_lco_ema.png",
+    "fig_lco_sha.png",
     "fig_4_21_freeplay_gust_responses.png",
     "fig_4_35_freeplay_fft_z.png",
+    "fig_ema_limits.png",
     "fig_4_38_damping_by_actuator.png",
     "fig_4_39_frequency_by_actuator.png",
     "fig_4_12_gust_responses.png",

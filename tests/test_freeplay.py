@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from aselin import gust_response, load_design
 from aselin.analysis.lco import lco_analysis
 from aselin.cli import main
+from aselin.models.ase import ase_airspeed_model
 from aselin.models.freeplay import FreeplayNonlinearity, deadzone, deadzone_gain, gain_amplitude
 from aselin.models.wing import wing_matrices
 from aselin.sim.freeplay import simulate_freeplay
@@ -124,10 +125,10 @@ def test_a_vanishing_gap_gives_the_linear_gust_response(baseline):
         np.testing.assert_allclose(getattr(nonlinear, name), reference, atol=1e-5 * np.abs(reference).max())
 
 
-@pytest.mark.parametrize(("actuator", "speed"), [("spring", 58.0), ("ema", 56.0)])
+@pytest.mark.parametrize(("actuator", "speed"), [("spring", 58.0), ("ema", 56.0), ("sha", 53.0)])
 def test_df_and_simulation_agree_on_a_reference_case(baseline, actuator, speed):
     """The documented accuracy (README): at mid-range speeds the DF amplitude is within 12 % and
-    its frequency within 12 % of the simulated settled cycle, for both hinges."""
+    its frequency within 12 % of the simulated settled cycle, for every hinge."""
     design = baseline.with_values({"freeplay.gap_deg": 0.3})
     delta = design.freeplay.half_gap
     df = [p for p in lco_analysis(design, actuator=actuator, speeds=[speed]).points if p.stable]
@@ -150,9 +151,21 @@ def test_lco_cli_json_contract(capsys):
     assert out["gap_deg"] == 0.3 and out["onset_speed"] == 40.0
 
 
-def test_lco_cli_rejects_the_sha(capsys):
-    assert main(["lco", str(DESIGNS / "baseline.toml"), "--actuator", "sha"]) == 2
-    assert "SHA has no freeplay model" in capsys.readouterr().err
+@pytest.mark.parametrize("actuator", ["spring", "ema", "sha"])
+def test_the_open_gap_carries_no_torque(baseline, actuator):
+    # With the gap open (N = 0) the drive sees only its own far side: the hinge torque is zero
+    # whatever the state and the inputs, and the wing moves as if the surface were free.
+    free = ase_airspeed_model(baseline, actuator, contact=0.0, offset_input=True)
+    row = free.outputs.index("T_hinge")
+    assert not np.any(free.c[row]) and not np.any(free.d[row])
+
+
+def test_sha_lco_cli(capsys):
+    args = ["lco", str(DESIGNS / "baseline.toml"), "--actuator", "sha", "--set", "freeplay.gap_deg=0.3"]
+    assert main([*args, "--speeds", "53", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [p["stable"] for p in out["points"]] == [False, True]
+    assert out["linear_flutter_speed"] == pytest.approx(81.16, abs=0.01)  # README, ASE flutter table
 
 
 def test_simulate_nonlinear_cli(capsys):
@@ -185,7 +198,7 @@ def test_ema_limit_use_is_measured_and_scales_with_the_gap(baseline):
     spring = simulate_freeplay(
         baseline.with_values({"freeplay.gap_deg": 0.3}), 60.0, actuator="spring", beta0=0.01, t_end=1.0
     )
-    assert spring.limit_use is None and not spring.limits_exceeded
+    assert spring.limit_use is None and not spring.limits_reached
 
 
 def test_sine_command_through_freeplay_makes_odd_harmonics(baseline):
@@ -203,3 +216,73 @@ def test_sine_command_through_freeplay_makes_odd_harmonics(baseline):
 
     assert third_harmonic(1e-9) < 1e-3
     assert third_harmonic(0.3) > 1e-2
+
+
+# --- the EMA's saturations ---------------------------------------------------------------
+
+
+def _held_runs(mask: np.ndarray) -> list[slice]:
+    """Index ranges where ``mask`` holds throughout."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    return [slice(a, b) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+
+
+def test_speed_limit_makes_the_surface_rate_limited(baseline):
+    # 1 rad at 0.5 Hz asks 3.1 rad/s of the surface; the EMA's 628 rad/s at the motor is
+    # 628/300 = 2.093 rad/s at the surface. While the speed command is held at its limit the
+    # surface moves at that rate (the mean slope of beta over each held run: the drive-train
+    # mode rides on it) and follows a triangle, not the sine.
+    design = baseline.with_values({"freeplay.gap_deg": 1e-6})
+    r = simulate_freeplay(design, 0.0, command_amplitude=1.0, command_frequency_hz=0.5, t_end=4.0, dt=1e-3)
+    limit = design.ema.speed_limit
+    held = np.abs(r.commands[:, 1]) >= limit * (1 - 1e-12)
+    runs = [s for s in _held_runs(held) if s.stop - s.start > 300]
+    assert len(runs) >= 3
+    for s in runs:
+        inner = slice(s.start + 50, s.stop - 50)
+        slope = np.polyfit(r.t[inner], r.beta[inner], 1)[0]
+        assert abs(slope) == pytest.approx(limit / design.ema.reduction, rel=0.01)
+    linear = simulate_freeplay(
+        design, 0.0, command_amplitude=1.0, command_frequency_hz=0.5, t_end=4.0, dt=1e-3, saturate=False
+    )
+    rate = linear.states[:, linear.state_labels.index("wing_q_beta_dot")]
+    assert np.abs(rate).max() > 1.4 * limit / design.ema.reduction
+    assert not linear.saturated and r.saturated
+
+
+def test_applied_commands_and_current_stay_within_the_limits(baseline):
+    # The design gust at V_D through 1 deg of gap with the current limit halved: the raw demand
+    # passes both limits, the applied commands and the motor current (a first-order lag of the
+    # command) never do.
+    design = baseline.with_values({"freeplay.gap_deg": 1.0, "ema.current_limit": 20.0})
+    r = simulate_freeplay(design, 65.0, gust_amplitude=10.0, t_end=3.0)
+    assert r.limits_reached and r.limit_use[0] > 1.5
+    ema = design.ema
+    assert np.abs(r.commands[:, 0]).max() <= ema.current_limit * (1 + 1e-12)
+    assert np.abs(r.commands[:, 1]).max() <= ema.speed_limit * (1 + 1e-12)
+    current = r.states[:, r.state_labels.index("ema_ema_mechanics_i")]
+    assert np.abs(current).max() <= ema.current_limit * (1 + 1e-9)
+    # The limited actuator gives way: the surface is blown further than by the linear loops.
+    linear = simulate_freeplay(design, 65.0, gust_amplitude=10.0, t_end=3.0, saturate=False)
+    assert np.abs(r.beta).max() > 1.2 * np.abs(linear.beta).max()
+
+
+def test_limits_out_of_reach_change_nothing(baseline):
+    design = baseline.with_values({"freeplay.gap_deg": 1.0})
+    saturated = simulate_freeplay(design, 65.0, gust_amplitude=10.0, t_end=2.0)
+    assert not saturated.limits_reached
+    linear = simulate_freeplay(design, 65.0, gust_amplitude=10.0, t_end=2.0, saturate=False)
+    np.testing.assert_array_equal(saturated.states, linear.states)
+
+
+def test_limit_switching_does_not_depend_on_the_sampling_step(baseline):
+    # Every limit crossing is root-found on the exact solution, like the gap edges: the states
+    # at the common instants agree whatever the step.
+    design = baseline.with_values({"freeplay.gap_deg": 1.0, "ema.current_limit": 20.0})
+    coarse = simulate_freeplay(design, 65.0, gust_amplitude=10.0, t_end=2.0, dt=4e-3)
+    fine = simulate_freeplay(design, 65.0, gust_amplitude=10.0, t_end=2.0, dt=5e-4)
+    assert coarse.limits_reached
+    assert coarse.switches.size == fine.switches.size > 40
+    np.testing.assert_allclose(coarse.switches, fine.switches, atol=1e-9)
+    scale = np.abs(fine.states).max(axis=0)
+    np.testing.assert_allclose(coarse.states / scale, fine.states[::8] / scale, atol=1e-8)

@@ -229,29 +229,33 @@ def loop_root_loci(design: Design) -> tuple[RootLocus, RootLocus]:
 
 
 def freeplay_stiffness(
-    design: Design, amplitude_ratios: ArrayLike, frequency_hz: ArrayLike | None = None
+    design: Design, amplitude_ratios: ArrayLike, frequency_hz: ArrayLike | None = None, *, kind: str = "ema"
 ) -> StiffnessResult:
-    """Describing-function dynamic stiffness of the EMA seen through its hinge freeplay, for
-    sinusoids of relative amplitude A/delta across the gap (seed figs. 3.24-3.27, 3.33).
+    """Describing-function dynamic stiffness of the EMA or SHA (``kind``) seen through its hinge
+    freeplay, for sinusoids of relative amplitude A/delta across the gap (seed figs. 3.24-3.27,
+    3.33).
 
-    Labels are ``"ema"`` (no freeplay) and ``"ema, A/delta = a"``; with a gap of 2 delta the
-    curves hold for every gap.
+    Labels are ``kind`` (no freeplay) and ``"<kind>, A/delta = a"``; with a gap of 2 delta the
+    curves hold for every gap. The SHA's piston is on the surface side of the gap, as in the
+    ASE model (:func:`aselin.models.ase.far_side_map`).
     """
     from aselin.models.actuator import close_output_node, through_freeplay
     from aselin.models.ase import ase_parts, far_side_map
     from aselin.models.freeplay import deadzone_gain
 
+    if kind not in {"ema", "sha"}:
+        raise ValueError(f"kind: got {kind!r}, expected 'ema' or 'sha'")
     f = _grid(frequency_hz)
-    parts = ase_parts(design, "ema")
+    parts = ase_parts(design, kind)
     far = far_side_map(design, parts)
-    labels, curves = ["ema"], [stiffness_of(actuator_lti(design, "ema"), f)]
+    labels, curves = [kind], [stiffness_of(actuator_lti(design, kind), f)]
     for ratio in np.asarray(amplitude_ratios, dtype=float):
         gain = float(deadzone_gain(ratio))
         if gain <= 0:
             raise ValueError(
                 f"amplitude_ratios: got {ratio}, expected A/delta > 1 (inside the gap there is no stiffness)"
             )
-        sys = close_output_node(through_freeplay(parts.drive, far, gain), 0.0, "ema_freeplay")
-        labels.append(f"ema, A/δ = {ratio:g}")
+        sys = close_output_node(through_freeplay(parts.drive, far, gain), parts.hinge_inertia, f"{kind}_freeplay")
+        labels.append(f"{kind}, A/δ = {ratio:g}")
         curves.append(stiffness_of(sys, f))
     return StiffnessResult(frequency_hz=f, labels=tuple(labels), stiffness=np.array(curves))

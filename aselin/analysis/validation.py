@@ -28,18 +28,23 @@ class ValidationPoint:
     df_frequency_hz: float | None
     sim_amplitude_ratio: float  # settled cycle of the simulation [-] (below 1: it died out in the gap)
     sim_frequency_hz: float | None
-    settled: bool
+    settled: bool  # no start settled: the largest unsettled run's last window (a long transient)
+
+    @property
+    def sustained(self) -> bool:
+        """The simulation settled on a cycle across the gap (not dying out, not a transient)."""
+        return self.settled and self.sim_amplitude_ratio > 1.0
 
     @property
     def amplitude_error(self) -> float | None:
         """(DF - simulation) / simulation [-]."""
-        if self.df_amplitude_ratio is None or self.sim_amplitude_ratio <= 1.0:
+        if self.df_amplitude_ratio is None or not self.sustained:
             return None
         return self.df_amplitude_ratio / self.sim_amplitude_ratio - 1.0
 
     @property
     def frequency_error(self) -> float | None:
-        if self.df_frequency_hz is None or self.sim_frequency_hz is None or self.sim_amplitude_ratio <= 1.0:
+        if self.df_frequency_hz is None or self.sim_frequency_hz is None or not self.sustained:
             return None
         return self.df_frequency_hz / self.sim_frequency_hz - 1.0
 
@@ -53,9 +58,7 @@ class LcoValidation:
     @property
     def disagreements(self) -> tuple[float, ...]:
         """Speeds where one method finds a sustained cycle and the other does not [m/s]."""
-        return tuple(
-            p.speed for p in self.points if (p.df_amplitude_ratio is not None) != (p.sim_amplitude_ratio > 1.0)
-        )
+        return tuple(p.speed for p in self.points if (p.df_amplitude_ratio is not None) != p.sustained)
 
     @property
     def max_amplitude_error(self) -> float | None:

@@ -56,11 +56,16 @@ def _weights(drive: control.StateSpace, per_suffix: dict[str, float]) -> np.ndar
     )
 
 
-def ase_parts(design: Design, actuator: str | None = None) -> AseParts:
-    """The drive block of ``actuator`` (default: the design's ``[hinge] actuator``)."""
+def ase_parts(design: Design, actuator: str | None = None, *, held: tuple[int, int] | None = None) -> AseParts:
+    """The drive block of ``actuator`` (default: the design's ``[hinge] actuator``).
+
+    ``held``: EMA only, the region (speed, current) of its saturations, each -1, 0 or 1
+    (:func:`aselin.models.ema.saturated_drive`); the drive then has the extra input
+    ``limit_bias`` and the outputs ``omega_cmd_raw``, ``i_cmd_raw``.
+    """
     from aselin.analysis.loops import ema_gains
-    from aselin.models.ema import ema_drive
-    from aselin.models.sha import piston_inertia, sha_drive
+    from aselin.models.ema import ema_drive, saturated_drive
+    from aselin.models.sha import oil_column_stiffness, piston_inertia, sha_drive
 
     if design.control_surface is None:
         raise DesignError("control_surface", "missing, expected a table: an actuator needs a surface to hold")
@@ -69,11 +74,14 @@ def ase_parts(design: Design, actuator: str | None = None) -> AseParts:
         raise ValueError(f"actuator: got {kind!r}, expected one of {', '.join(ACTUATORS)}")
     if kind != "spring" and getattr(design, kind) is None:
         raise DesignError(kind, f"missing, expected a table: the design has no {kind.upper()}")
+    if held is not None and kind != "ema":
+        raise ValueError(f"held: only the EMA has saturations in the model, not the {kind}")
     if kind == "spring":
         return AseParts("spring", _spring_drive(design), 0.0, np.zeros(0))
     if kind == "ema":
         ema = design.ema
-        drive = ema_drive(ema, ema_gains(design))
+        gains = ema_gains(design)
+        drive = ema_drive(ema, gains) if held is None else saturated_drive(ema, gains, *held)
         # Strain energy of the drive train is counted on the motor angle, kinetic on the rotor.
         weights = _weights(
             drive, {"theta_m": ema.transmission_stiffness / ema.reduction**2, "omega_m": ema.rotor_inertia}
@@ -81,8 +89,8 @@ def ase_parts(design: Design, actuator: str | None = None) -> AseParts:
         return AseParts("ema", drive, 0.0, weights)
     sha = design.sha
     drive = sha_drive(sha)
-    capacitance = sha.trapped_volume / (4 * sha.bulk_modulus)
-    weights = _weights(drive, {"p_load": capacitance * 1e12})  # p_load is in MPa
+    # The oil column's strain energy is counted on its far end, as the EMA's on the motor angle.
+    weights = _weights(drive, {"y_oil": oil_column_stiffness(sha)})
     return AseParts("sha", drive, piston_inertia(sha), weights)
 
 
@@ -126,19 +134,36 @@ def ase_lti(design: Design, speed: float, actuator: str | None = None) -> contro
 
 
 def far_side_map(design: Design, parts: AseParts) -> np.ndarray:
-    """(beta, beta') of the far side of the freeplay seen from the drive: the reduction's
-    output (theta_m/N, omega_m/N) for the EMA; the ground (zero) for the spring."""
+    """(beta, beta') of the far side of the freeplay seen from the drive, as a map of the drive's
+    states: the reduction's output (theta_m/N, omega_m/N) for the EMA; the ground (zero) for
+    the spring; for the SHA the oil column's far end y_oil and, in the open gap where the
+    column carries no pressure, its rate K_q x_v / (A r). The SHA's piston and rod (0.3 % of
+    the baseline surface's inertia) are lumped with the surface, so the far side is massless,
+    as the EMA's is."""
     labels = parts.drive.state_labels
+
+    def index(suffix: str) -> int:
+        return next(i for i, x in enumerate(labels) if x.endswith(suffix))
+
     out = np.zeros((2, len(labels)))
     if parts.actuator == "ema":
         n = design.ema.reduction
-        out[0, next(i for i, x in enumerate(labels) if x.endswith("theta_m"))] = 1.0 / n
-        out[1, next(i for i, x in enumerate(labels) if x.endswith("omega_m"))] = 1.0 / n
+        out[0, index("theta_m")] = 1.0 / n
+        out[1, index("omega_m")] = 1.0 / n
+    elif parts.actuator == "sha":
+        sha = design.sha
+        out[0, index("y_oil")] = 1.0
+        out[1, index("x_v")] = sha.flow_gain / (sha.piston_area * sha.horn_arm)
     return out
 
 
 def ase_airspeed_model(
-    design: Design, actuator: str | None = None, *, contact: float = 1.0, offset_input: bool = False
+    design: Design,
+    actuator: str | None = None,
+    *,
+    contact: float = 1.0,
+    offset_input: bool = False,
+    held: tuple[int, int] | None = None,
 ) -> AirspeedModel:
     """The fast path of :func:`ase_lti`: A(V), B(V) quadratic in V, by block algebra.
 
@@ -153,17 +178,17 @@ def ase_airspeed_model(
         model; 0: the gap always open). The drive then sees the surface through the freeplay,
         (beta_act, beta_act') = N S x_w + (1 - N) S_m x_d, S_m the far side of the gap (the
         reduction's output for the EMA, the ground for the spring), so its torque is N times
-        the drive train's (:func:`aselin.models.actuator.through_freeplay`). Only the spring
-        and the EMA have a freeplay model.
+        the drive train's (:func:`aselin.models.actuator.through_freeplay`).
     offset_input
         Add a third input ``beta_offset`` [rad] added to the drive's view of beta_act: the
         +-delta of a closed gap, for the piecewise-linear time simulation.
+    held
+        EMA only: the region of its saturations (:func:`ase_parts`); the drive's extra input
+        ``limit_bias`` becomes the model's last input.
     """
-    parts = ase_parts(design, actuator)
+    parts = ase_parts(design, actuator, held=held)
     if not 0.0 <= contact <= 1.0:
         raise ValueError(f"contact: got {contact}, expected a describing-function gain in [0, 1]")
-    if contact < 1.0 and parts.actuator == "sha":
-        raise ValueError("freeplay is modelled for the spring and the EMA hinges, not for the SHA")
     drive = through_freeplay(parts.drive, far_side_map(design, parts), contact) if contact < 1.0 else parts.drive
     wing = wing_airspeed_model(design, hinge_spring=False, hinge_inertia=parts.hinge_inertia, rate_output=True)
     ad, bd, cd, dd = (np.asarray(m, dtype=float) for m in (drive.A, drive.B, drive.C, drive.D))
@@ -173,8 +198,10 @@ def ase_airspeed_model(
         raise AssertionError("the hinge torque's input matrix must not depend on airspeed")
     b_t = wing.b[0][:, i_torque]
     select = wing.c[[wing.outputs.index("beta"), wing.outputs.index("beta_dot")]]  # (2, nw)
-    d_cmd, d_node = dd[:, 0], dd[:, 1:]
-    b_cmd, b_node = bd[:, 0], bd[:, 1:]
+    node = slice(1, 1 + len(NODE_INPUTS))
+    d_cmd, d_node, d_extra = dd[:, 0], dd[:, node], dd[:, node.stop :]
+    b_cmd, b_node, b_extra = bd[:, 0], bd[:, node], bd[:, node.stop :]
+    extras = parts.drive.input_labels[node.stop :]
 
     a = np.zeros((3, nw + nd, nw + nd))
     a[:, :nw, :nw] = wing.a
@@ -182,20 +209,25 @@ def ase_airspeed_model(
     a[0, :nw, nw:] = np.outer(b_t, cd[0])
     a[0, nw:, :nw] = b_node @ select
     a[0, nw:, nw:] = ad
-    n_in = 3 if offset_input else 2
-    b = np.zeros((3, nw + nd, n_in))  # beta_cmd, w_gust (, beta_offset)
+    inputs = ("beta_cmd", "w_gust", *(("beta_offset",) if offset_input else ()), *extras)
+    n_in = len(inputs)
+    b = np.zeros((3, nw + nd, n_in))
     b[0, :nw, 0] = b_t * d_cmd[0]
     b[0, nw:, 0] = b_cmd
     b[:, :nw, 1] = wing.b[:, :, i_gust]
     if offset_input:
         b[0, :nw, 2] = b_t * d_node[0, 0]
         b[0, nw:, 2] = b_node[:, 0]
+    first = n_in - len(extras)
+    b[0, :nw, first:] = np.outer(b_t, d_extra[0])
+    b[0, nw:, first:] = b_extra
     wing_rows = [wing.outputs.index(o) for o in OUTPUTS]
     c = np.vstack([np.hstack([wing.c[wing_rows], np.zeros((3, nd))]), np.hstack([d_node @ select, cd])])
     d = np.zeros((c.shape[0], n_in))
     d[3:, 0] = d_cmd
     if offset_input:
         d[3:, 2] = d_node[:, 0]
+    d[3:, first:] = d_extra
     weights = wing.energy_weights.copy()
     if parts.actuator == "spring":  # the spring's strain energy sits on the surface rotation
         weights[wing.states.index("q_beta")] += -dd[0, 1]  # already N times the spring
@@ -206,7 +238,7 @@ def ase_airspeed_model(
         d=d,
         # Named as control.interconnect names them: "<block>_<state>".
         states=(*(f"wing_{x}" for x in wing.states), *(f"{parts.drive.name}_{x}" for x in parts.drive.state_labels)),
-        inputs=("beta_cmd", "w_gust", "beta_offset")[:n_in],
+        inputs=inputs,
         outputs=(*OUTPUTS, *_drive_outputs(parts)),
         state_groups=(*wing.state_groups, *(["actuator"] * nd)),
         energy_weights=np.concatenate([weights, parts.energy_weights]),

@@ -20,7 +20,7 @@ import numpy as np
 from aselin.design import Ema, EmaGains
 from aselin.models.actuator import NODE_INPUTS, static_gain
 
-__all__ = ["ema_drive", "ema_mechanics", "rigid_variant"]
+__all__ = ["HELD", "ema_drive", "ema_mechanics", "rigid_variant", "saturated_drive"]
 
 # The transmission made this much stiffer stands for "without the first mechanical mode":
 # the mode moves 100 times higher in frequency (46 Hz -> 4.6 kHz for the baseline), out of
@@ -98,25 +98,97 @@ def speed_controller(gains: EmaGains) -> control.StateSpace:
     )
 
 
+# The signals a saturation holds: (the loop's limited signal, the raw value it would take).
+HELD_SIGNALS = (("omega_cmd", "omega_cmd_raw"), ("i_cmd", "i_cmd_raw"))
+HELD = (-1, 0, 1)  # held at minus its limit, not held (linear), held at plus its limit
+
+
+def _open_drive(ema: Ema, gains: EmaGains) -> control.StateSpace:
+    """The EMA's loops cut at the speed command and at the current command."""
+    pi = speed_controller(gains)
+    blocks = [
+        ema_mechanics(ema),
+        control.ss(pi.A, pi.B, pi.C, pi.D, inputs="e_omega", outputs="i_cmd_raw", states=pi.state_labels, name=pi.name),
+        static_gain(ema.reduction * gains.position_kp, "e_beta", "omega_cmd_raw", "position_p"),
+        control.summing_junction(inputs=["beta_cmd", "-beta_act"], output="e_beta", name="position_error"),
+        control.summing_junction(inputs=["omega_cmd", "-omega_m"], output="e_omega", name="speed_error"),
+    ]
+    signals = ["beta_cmd", *NODE_INPUTS, *(s for s, _ in HELD_SIGNALS)]
+    outputs = ["T_act", "omega_m", "i", *(r for _, r in HELD_SIGNALS)]
+    return control.interconnect(
+        blocks, inplist=signals, outlist=outputs, inputs=signals, outputs=outputs, name="ema", check_unused=False
+    )
+
+
+def saturated_drive(ema: Ema, gains: EmaGains, speed: int, current: int) -> control.StateSpace:
+    """The EMA drive in one region of its two saturations.
+
+    ``speed`` and ``current`` are -1, 0 or +1: the speed command w* held at -/+ ``speed_limit``
+    or not held; the current command i* held at -/+ ``current_limit`` or not held. While i* is
+    held, the speed integral I tracks back (the drive's anti-windup, Astrom & Hagglund's back
+    calculation): K_i I' = K_i e + (i*_held - i*_raw)/T_t, with T_t = K_p/K_i the PI's own
+    integral time. The vector field stays continuous across every limit, so the motion crosses
+    a limit instead of sliding on it. A held value enters through the input ``limit_bias``,
+    which is 1.
+
+    Inputs ``beta_cmd``, ``beta_act``, ``beta_act_dot``, ``limit_bias``; outputs ``T_act``,
+    ``omega_m``, ``i``, ``i_cmd`` (as applied), ``omega_cmd_raw`` and ``i_cmd_raw`` (the
+    commands before their limits, whose crossings of the limits switch between regions).
+    """
+    if speed not in HELD or current not in HELD:
+        raise ValueError(f"speed, current: got {speed}, {current}, expected -1, 0 or 1")
+    drive = _open_drive(ema, gains)
+    a, b, c, d = (np.asarray(m, dtype=float) for m in (drive.A, drive.B, drive.C, drive.D))
+    n_ext = 1 + len(NODE_INPUTS)
+    cut = [drive.input_labels.index(s) for s, _ in HELD_SIGNALS]
+    raw = [drive.output_labels.index(r) for _, r in HELD_SIGNALS]
+    # s = P s_raw + L, s_raw = C_s x + D_su u + D_ss s: a closed cut follows its raw signal, a
+    # held one is the constant L. D_ss is strictly lower triangular (w* feeds i*), so
+    # s = M (P C_s x + P D_su u + L) with M = (I - P D_ss)^-1.
+    closed = np.diag([float(speed == 0), float(current == 0)])
+    held = np.array([speed * ema.speed_limit, current * ema.current_limit])
+    m = np.linalg.inv(np.eye(2) - closed @ d[np.ix_(raw, cut)])
+    s_x, s_u, s_1 = m @ closed @ c[raw], m @ closed @ d[raw, :n_ext], m @ held
+    b_cut, d_cut = b[:, cut], d[:, cut]
+    a2 = a + b_cut @ s_x
+    b2 = np.hstack([b[:, :n_ext] + b_cut @ s_u, (b_cut @ s_1)[:, None]])
+    c2 = np.vstack([c + d_cut @ s_x, s_x[1]])
+    d2 = np.vstack([np.hstack([d[:, :n_ext] + d_cut @ s_u, (d_cut @ s_1)[:, None]]), [*s_u[1], s_1[1]]])
+    if current:
+        # I' = e + (i*_held - i*_raw) / (K_i T_t) = e + (i*_held - i*_raw) / K_p
+        integral = drive.state_labels.index("speed_pi_speed_integral")
+        i_raw = drive.output_labels.index("i_cmd_raw")
+        a2[integral] -= c2[i_raw] / gains.speed_kp
+        b2[integral] += (np.array([*s_u[1], s_1[1]]) - d2[i_raw]) / gains.speed_kp
+    order = [*(drive.output_labels.index(o) for o in ("T_act", "omega_m", "i")), c2.shape[0] - 1, *raw]
+    return control.ss(
+        a2,
+        b2,
+        c2[order],
+        d2[order],
+        inputs=["beta_cmd", *NODE_INPUTS, "limit_bias"],
+        outputs=["T_act", "omega_m", "i", "i_cmd", *(r for _, r in HELD_SIGNALS)],
+        states=drive.state_labels,
+        name="ema",
+    )
+
+
 def ema_drive(ema: Ema, gains: EmaGains) -> control.StateSpace:
-    """The EMA with its loops closed, in drive (impedance) form.
+    """The EMA with its loops closed and no saturation held, in drive (impedance) form.
 
     Inputs ``beta_cmd``, ``beta_act``, ``beta_act_dot``; outputs ``T_act``, ``omega_m``,
     ``i``, ``i_cmd``.
     """
-    blocks = [
-        ema_mechanics(ema),
-        speed_controller(gains),
-        static_gain(ema.reduction * gains.position_kp, "e_beta", "omega_cmd", "position_p"),
-        control.summing_junction(inputs=["beta_cmd", "-beta_act"], output="e_beta", name="position_error"),
-        control.summing_junction(inputs=["omega_cmd", "-omega_m"], output="e_omega", name="speed_error"),
-    ]
-    return control.interconnect(
-        blocks,
-        inplist=["beta_cmd", *NODE_INPUTS],
-        outlist=["T_act", "omega_m", "i", "i_cmd"],
-        inputs=["beta_cmd", *NODE_INPUTS],
-        outputs=["T_act", "omega_m", "i", "i_cmd"],
+    linear = saturated_drive(ema, gains, 0, 0)
+    outputs, inputs = ["T_act", "omega_m", "i", "i_cmd"], ["beta_cmd", *NODE_INPUTS]
+    rows = [linear.output_labels.index(o) for o in outputs]
+    return control.ss(
+        linear.A,
+        linear.B[:, :-1],
+        linear.C[rows],
+        linear.D[rows, :-1],
+        inputs=inputs,
+        outputs=outputs,
+        states=linear.state_labels,
         name="ema",
-        check_unused=False,
     )

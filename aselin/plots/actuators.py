@@ -31,19 +31,31 @@ def plot_stiffness(
     compliance: bool = False,
     marks: dict[str, float] | None = None,
     title: str | None = None,
+    by_actuator: bool = False,
 ) -> tuple[Figure, np.ndarray]:
     """Magnitude and phase of S = T/beta (or of the compliance beta/T = 1/S) against frequency.
 
     ``marks`` draws labelled vertical lines (name -> frequency [Hz]), e.g. the flutter frequency.
+    ``by_actuator``: variants ``"<actuator>, ..."`` take their actuator's colour, dashed.
     """
     fig, axes = _bode_axes(axes)
     f = result.frequency_hz
+    variants: dict[str, int] = {}
     for k, label in enumerate(result.labels):
         s = result.curve(label)
         value = 1.0 / s if compliance else s
-        color = actuator_color(label) if label in ACTUATORS else mode_color(k + 1)
-        axes[0].loglog(f, np.abs(value), color=color, label=actuator_name(label))
-        axes[1].semilogx(f, np.degrees(np.angle(value)), color=color)
+        base, _, variant = label.partition(", ")
+        style = "-"
+        if label in ACTUATORS:
+            color, name = actuator_color(label), actuator_name(label)
+        elif by_actuator and base in ACTUATORS:
+            variants[base] = variants.get(base, 0) + 1
+            color, name = actuator_color(base), f"{actuator_name(base)}, {variant}"
+            style = ("--", ":", "-.")[(variants[base] - 1) % 3]
+        else:
+            color, name = mode_color(k + 1), label
+        axes[0].loglog(f, np.abs(value), color=color, ls=style, label=name)
+        axes[1].semilogx(f, np.degrees(np.angle(value)), color=color, ls=style)
     for name, freq in (marks or {}).items():
         for ax in axes:
             ax.axvline(freq, color="0.35", ls="--", lw=0.9)
@@ -71,7 +83,7 @@ def plot_stiffness(
             color="0.3",
         )
     axes[1].set_yticks(np.arange(-180, 181, 45))
-    axes[0].legend(fontsize=8)
+    axes[0].legend(fontsize=8, loc="lower left" if by_actuator else "best")
     return fig, axes
 
 

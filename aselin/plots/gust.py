@@ -14,6 +14,7 @@ from aselin.plots.style import axes_or_new, finish, mode_color
 
 if TYPE_CHECKING:
     from aselin.analysis.gust import GustResponse, Spectrum
+    from aselin.sim.freeplay import NonlinearResponse
 
 # (field, axis label, scale to the plotted unit)
 _ROWS = (
@@ -69,3 +70,27 @@ def plot_spectra(
         ax.set_ylim(bottom=0)
     ax.legend(fontsize=8)
     return fig, ax
+
+
+def plot_limited_response(
+    limited: NonlinearResponse, linear: NonlinearResponse, *, title: str | None = None
+) -> tuple[Figure, np.ndarray]:
+    """The EMA with its current and speed limits against the same EMA with linear loops:
+    surface rotation, current command and speed command, the limits dashed."""
+    if limited.commands is None or linear.commands is None:
+        raise ValueError("plot_limited_response: expected two EMA responses (with their commands)")
+    fig, axes = plt.subplots(3, 1, figsize=(7.5, 8.0), sharex=True, layout="constrained")
+    cases = ((linear, "linear loops (no limits)", "tab:gray"), (limited, "current and speed limited", "tab:blue"))
+    for r, label, color in cases:
+        axes[0].plot(r.t, np.degrees(r.beta), color=color, lw=1.0, label=label)
+        axes[1].plot(r.t, r.commands[:, 0], color=color, lw=1.0, label=label)
+        axes[2].plot(r.t, r.commands[:, 1], color=color, lw=1.0, label=label)
+    for ax, limit in zip(axes[1:], limited.limits, strict=True):
+        for sign in (1, -1):
+            ax.axhline(sign * limit, color="black", ls="--", lw=0.8, label="limit" if sign == 1 else None)
+    finish(axes[0], "", "control rotation β [deg]", title)
+    finish(axes[1], "", "current command i* [A]")
+    finish(axes[2], "time t [s]", "speed command ω* [rad/s] (motor)")
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[1].legend(fontsize=8, loc="upper right")
+    return fig, axes

@@ -35,8 +35,8 @@ def plot_lco(
         )
         shown[stable] = True
     if validation is not None:
-        sustained = [p for p in validation.points if p.sim_amplitude_ratio > 1.0]
-        died = [p for p in validation.points if p.sim_amplitude_ratio <= 1.0]
+        sustained = [p for p in validation.points if p.sustained]
+        died = [p for p in validation.points if not p.sustained]
         ax.plot(
             [p.speed for p in sustained],
             [p.sim_amplitude_ratio for p in sustained],
@@ -47,7 +47,11 @@ def plot_lco(
         )
         if died:
             ax.plot(
-                [p.speed for p in died], [1.0] * len(died), "x", color="0.4", label="simulation: died out in the gap"
+                [p.speed for p in died],
+                [1.0] * len(died),
+                "x",
+                color="0.4",
+                label="simulation: no settled cycle",
             )
     if result.linear_flutter_speed is not None:
         ax.axvline(result.linear_flutter_speed, color="0.2", ls=":", lw=1.0)

@@ -7,6 +7,10 @@ beta_offset input of :func:`aselin.models.ase.ase_airspeed_model`); in the gap i
 far side and carries no torque. Each region is propagated exactly as the linear system it is,
 every switching instant is located by root-finding on that exact solution, and the propagation
 continued from it, so the switching does not depend on the sampling step.
+
+With the EMA its two saturations multiply the regions by nine: the speed command w* and the
+current command i* are each limited (held at -/+ their limit) or not, and each limit is a
+switching surface of the same kind, a linear function of the state crossing a constant.
 """
 
 from __future__ import annotations
@@ -61,11 +65,17 @@ class NonlinearResponse:
     lco: Lco
     states: np.ndarray  # (n_samples, n_states) the model's state at each sample
     state_labels: tuple[str, ...]
-    limit_use: tuple[float, float] | None = None  # EMA: peak |i_cmd|/current_limit, peak |omega_m|/speed_limit
+    # EMA: peak |i*| / current_limit and peak |w*| / speed_limit, of the current and speed
+    # commands before their limits (above 1: the limit was reached)
+    limit_use: tuple[float, float] | None = None
+    saturated: bool = False  # the EMA's limits were applied (simulate_freeplay's ``saturate``)
+    # EMA: (n_samples, 2) the current command i* [A] and speed command w* [rad/s] as applied
+    commands: np.ndarray | None = None
+    limits: tuple[float, float] | None = None  # EMA: current_limit [A], speed_limit [rad/s]
 
     @property
-    def limits_exceeded(self) -> bool:
-        """The EMA's current or speed limit was passed (they are not simulated as saturations)."""
+    def limits_reached(self) -> bool:
+        """The EMA's current or speed command reached its limit."""
         return self.limit_use is not None and max(self.limit_use) > 1.0
 
     @property
@@ -110,6 +120,7 @@ def _edge_function(s: float, m: np.ndarray, z: np.ndarray, gz: np.ndarray, edge:
     return float(gz @ (scipy.linalg.expm(m * s) @ z)) - edge
 
 
+SUBSTEPS = 8  # points per sample step at which the switching surfaces are watched
 EXTRA = 5  # generator states appended to x: cos Wt, sin Wt (gust), 1, cos Wc t, sin Wc t (command)
 
 
@@ -131,6 +142,122 @@ def _augmented(
     return m
 
 
+Region = tuple[int, int, int]  # freeplay (GAP, POSITIVE, NEGATIVE), EMA speed and current held (-1, 0, 1)
+
+
+@dataclass(frozen=True)
+class _Surface:
+    """A switching surface of a region: the region lies where side (f . z - edge) > 0; the motion
+    that crosses to the other side enters ``entered``."""
+
+    f: np.ndarray
+    edge: float
+    side: int
+    entered: Region
+
+
+def _moved(region: Region, place: int, to: int) -> Region:
+    """``region`` with its entry ``place`` set to ``to``."""
+    r = list(region)
+    r[place] = to
+    return tuple(r)
+
+
+class _Pieces:
+    """The linear pieces of the model with freeplay and, for the EMA, its two saturations.
+
+    Each region (freeplay region, speed held, current held) is the linear model of
+    :func:`aselin.models.ase.ase_airspeed_model` with the drive seeing the surface shifted by
+    the gap edge, or its own far side in the gap, and the held commands as constant inputs.
+    Its switching surfaces are linear functions of the augmented state: Delta = +-delta, and
+    the raw speed and current commands crossing their limits.
+    """
+
+    def __init__(self, design: Design, kind: str, speed: float, *, saturate: bool) -> None:
+        self.design, self.kind, self.speed = design, kind, speed
+        self.delta = design.freeplay.half_gap
+        self.saturate = saturate and kind == "ema"
+        self._models: dict[tuple[float, tuple[int, int] | None], AirspeedModel] = {}
+        held = self.model((GAP, 0, 0))
+        parts = ase_parts(design, kind)
+        self.n = held.n_states
+        nw = self.n - parts.drive.nstates
+        beta_row = held.c[held.outputs.index("beta")]
+        self.g = np.concatenate([np.zeros(nw), far_side_map(design, parts)[0]]) - beta_row  # Delta = g . x
+        self.gz = np.concatenate([self.g, np.zeros(EXTRA)])
+        if self.saturate:
+            self.limits = {"omega_cmd_raw": design.ema.speed_limit, "i_cmd_raw": design.ema.current_limit}
+
+    def model(self, region: Region) -> AirspeedModel:
+        fp, sp, cur = region
+        # The EMA's models always carry the raw commands, so that their use of the limits is
+        # measured even when they are not applied.
+        held = (sp, cur) if self.saturate else (0, 0) if self.kind == "ema" else None
+        key = (0.0 if fp == GAP else 1.0, held)
+        if key not in self._models:
+            self._models[key] = ase_airspeed_model(
+                self.design, self.kind, contact=key[0], offset_input=True, held=key[1]
+            )
+        return self._models[key]
+
+    def constant_input(self, region: Region) -> np.ndarray:
+        """The model's inputs (beta_cmd, w_gust, beta_offset, limit_bias) without command and gust."""
+        m = self.model(region)
+        u = np.zeros(len(m.inputs))
+        u[2] = region[0] * self.delta
+        if "limit_bias" in m.inputs:
+            u[m.inputs.index("limit_bias")] = 1.0
+        return u
+
+    def output(self, region: Region, name: str, command_amplitude: float) -> np.ndarray:
+        """Output ``name`` of ``region`` as a linear function of the augmented state."""
+        m = self.model(region)
+        row = m.outputs.index(name)
+        if m.d[row, 1]:
+            raise AssertionError(f"{name} must not feed through the gust")
+        f = np.zeros(self.n + EXTRA)
+        f[: self.n] = m.c[row]
+        f[self.n + 2] = m.d[row] @ self.constant_input(region)
+        f[self.n + 4] = m.d[row, 0] * command_amplitude
+        return f
+
+    def surfaces(self, region: Region, command_amplitude: float) -> list[_Surface]:
+        fp, sp, cur = region
+        delta = self.delta
+        if fp == GAP:
+            out = [_Surface(self.gz, delta, -1, (POSITIVE, sp, cur)), _Surface(self.gz, -delta, 1, (NEGATIVE, sp, cur))]
+        else:
+            out = [_Surface(self.gz, fp * delta, fp, (GAP, sp, cur))]
+        if not self.saturate:
+            return out
+        for name, held, place in (("omega_cmd_raw", sp, 1), ("i_cmd_raw", cur, 2)):
+            f = self.output(region, name, command_amplitude)
+            limit = self.limits[name]
+
+            if held == 0:
+                out += [
+                    _Surface(f, limit, -1, _moved(region, place, 1)),
+                    _Surface(f, -limit, 1, _moved(region, place, -1)),
+                ]
+            else:
+                out.append(_Surface(f, held * limit, held, _moved(region, place, 0)))
+        return out
+
+    def initial_region(self, z: np.ndarray, command_amplitude: float) -> Region:
+        value = float(self.gz @ z)
+        delta = self.delta
+        fp = POSITIVE if value > delta else NEGATIVE if value < -delta else GAP
+        if not self.saturate:
+            return (fp, 0, 0)
+
+        def held(region: Region, name: str) -> int:
+            raw, limit = float(self.output(region, name, command_amplitude) @ z), self.limits[name]
+            return 1 if raw > limit else -1 if raw < -limit else 0
+
+        sp = held((fp, 0, 0), "omega_cmd_raw")
+        return (fp, sp, held((fp, sp, 0), "i_cmd_raw"))
+
+
 def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in one piece
     design: Design,
     speed: float,
@@ -143,33 +270,33 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
     command_frequency_hz: float = 1.0,
     t_end: float = 20.0,
     dt: float = 2e-3,
+    saturate: bool = True,
 ) -> NonlinearResponse:
     """Nonlinear response at ``speed`` [m/s] from an initial surface rotation ``beta0`` [rad],
     the 1-cosine gust (``gust_amplitude`` [m/s], ``gust_length`` [m], the design's ``[gust]``
     length by default) and/or a sinusoidal command beta_cmd = ``command_amplitude`` [rad]
     sin(2 pi ``command_frequency_hz`` t), sampled every ``dt`` [s] up to ``t_end`` [s].
 
+    With the EMA and ``saturate`` (default), its speed command is limited to +-``speed_limit``
+    and its current command to +-``current_limit``, with back-calculation anti-windup on the
+    speed integral (:func:`aselin.models.ema.saturated_drive`); ``saturate=False`` keeps the
+    loops linear (the describing function's assumption).
+
     Each linear piece is propagated exactly by the matrix exponential of an augmented state
-    that carries the gust generator; an edge crossed within a sample step is located by
-    root-finding on that exact solution, and the rest of the step continues in the new region.
+    that carries the gust and command generators; a switching surface (a gap edge, a limit)
+    crossed within a sample step is located by root-finding on that exact solution, and the
+    rest of the step continues in the new region.
     """
     fp = design.freeplay
     if fp is None or fp.gap_deg <= 0:
         raise DesignError("freeplay.gap_deg", "expected a gap > 0 for the nonlinear simulation")
     kind = design.actuator if actuator is None else actuator
-    if kind == "sha":
-        raise DesignError("hinge.actuator", "got 'sha', expected 'spring' or 'ema': the SHA has no freeplay model yet")
     if not (np.isfinite(speed) and speed >= 0 and t_end > 0 and dt > 0):
         raise ValueError("speed, t_end, dt: expected speed >= 0 [m/s] and positive times [s]")
-    delta = fp.half_gap
-    held = ase_airspeed_model(design, kind, contact=1.0, offset_input=True)
-    free = ase_airspeed_model(design, kind, contact=0.0, offset_input=True)
-    parts = ase_parts(design, kind)
-    n = held.n_states
-    nw = n - parts.drive.nstates
-    beta_row = held.c[held.outputs.index("beta")]
-    g = np.concatenate([np.zeros(nw), far_side_map(design, parts)[0]]) - beta_row  # Delta = g . x
-    gz = np.concatenate([g, np.zeros(EXTRA)])
+    if not (np.isfinite(command_amplitude) and command_frequency_hz > 0):
+        raise ValueError("command: expected a finite amplitude [rad] and a positive frequency [Hz]")
+    pieces = _Pieces(design, kind, speed, saturate=saturate)
+    n, delta = pieces.n, pieces.delta
 
     amplitude = 0.0 if gust_amplitude is None else float(gust_amplitude)
     if amplitude:
@@ -179,48 +306,66 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
         t_gust = length / speed
     else:
         t_gust = 0.0
-    b = held.input_matrix(speed)
-    gust_col = 0.5 * amplitude * b[:, 1]
     omega = 2 * np.pi / t_gust if t_gust else 0.0
-    a = {GAP: free.state_matrix(speed), POSITIVE: held.state_matrix(speed), NEGATIVE: held.state_matrix(speed)}
-    offset = {GAP: np.zeros(n), POSITIVE: delta * b[:, 2], NEGATIVE: -delta * b[:, 2]}
-    if not (np.isfinite(command_amplitude) and command_frequency_hz > 0):
-        raise ValueError("command: expected a finite amplitude [rad] and a positive frequency [Hz]")
-    command_col = command_amplitude * b[:, 0]
     omega_c = 2 * np.pi * command_frequency_hz
-    systems = {
-        (r, phase): _augmented(
-            a[r], offset=offset[r], gust=gust_col if phase else None, omega=omega, command=command_col, omega_c=omega_c
-        )
-        for r in (GAP, POSITIVE, NEGATIVE)
-        for phase in (True, False)
-    }
-    step_cache: dict[tuple[int, bool], np.ndarray] = {}
+    systems: dict[tuple[Region, bool], np.ndarray] = {}
 
-    def propagator(key: tuple[int, bool], tau: float) -> np.ndarray:
-        if tau == dt:
-            if key not in step_cache:
-                step_cache[key] = scipy.linalg.expm(systems[key] * dt)
+    def system(key: tuple[Region, bool]) -> np.ndarray:
+        if key not in systems:
+            region, phase = key
+            m = pieces.model(region)
+            b = m.input_matrix(speed)
+            systems[key] = _augmented(
+                m.state_matrix(speed),
+                offset=b @ pieces.constant_input(region),
+                gust=0.5 * amplitude * b[:, 1] if phase else None,
+                omega=omega,
+                command=command_amplitude * b[:, 0],
+                omega_c=omega_c,
+            )
+        return systems[key]
+
+    step_cache: dict[tuple[Region, bool], np.ndarray] = {}
+
+    def propagator(key: tuple[Region, bool], tau: float) -> np.ndarray:
+        """exp(M k tau / SUBSTEPS) for k = 1..SUBSTEPS, stacked: the step is watched at SUBSTEPS
+        points for surfaces crossed and crossed back within it."""
+        if tau == dt and key in step_cache:
             return step_cache[key]
-        return scipy.linalg.expm(systems[key] * tau)
+        sub = scipy.linalg.expm(system(key) * (tau / SUBSTEPS))
+        powers = [sub]
+        for _ in range(SUBSTEPS - 1):
+            powers.append(sub @ powers[-1])
+        stack = np.vstack(powers)
+        if tau == dt:
+            step_cache[key] = stack
+        return stack
 
-    def edges(region: int) -> list[tuple[float, int]]:
-        """(edge value of Delta, region entered) that can end ``region``."""
-        if region == GAP:
-            return [(delta, POSITIVE), (-delta, NEGATIVE)]
-        return [(delta if region == POSITIVE else -delta, GAP)]
+    surfaces: dict[Region, tuple[list[_Surface], np.ndarray, np.ndarray, np.ndarray]] = {}
+
+    def watched(region: Region) -> tuple[list[_Surface], np.ndarray, np.ndarray, np.ndarray]:
+        """The region's surfaces and, stacked, their f, edges and sides."""
+        if region not in surfaces:
+            found = pieces.surfaces(region, command_amplitude)
+            surfaces[region] = (
+                found,
+                np.array([x.f for x in found]),
+                np.array([x.edge for x in found]),
+                np.array([x.side for x in found], dtype=float),
+            )
+        return surfaces[region]
 
     z = np.zeros(n + EXTRA)
-    z[held.states.index("wing_q_beta")] = beta0
+    z[pieces.model((GAP, 0, 0)).states.index("wing_q_beta")] = beta0
     z[n], z[n + 2], z[n + 3] = 1.0, 1.0, 1.0  # cos(0) of the gust, the constant, cos(0) of the command
-    value = float(gz @ z)
-    region = POSITIVE if value > delta else NEGATIVE if value < -delta else GAP
+    region = pieces.initial_region(z, command_amplitude)
     t_grid = np.arange(0.0, t_end + 0.5 * dt, dt)
-    samples = np.empty((t_grid.size, n))
-    regions = np.empty(t_grid.size, dtype=int)
-    samples[0], regions[0] = z[:n], region
+    samples = np.empty((t_grid.size, n + EXTRA))
+    regions: list[Region] = [region]
+    samples[0] = z
     switches: list[float] = []
-    t = 0.0
+    t, immediate = 0.0, 0
+    eps = np.finfo(float).eps
     for k in range(1, t_grid.size):
         target = t_grid[k]
         while t < target - 1e-15:
@@ -228,33 +373,54 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
             end = min(target, t_gust) if phase else target
             tau = end - t
             key = (region, phase)
-            z_end = propagator(key, tau if abs(tau - dt) > 1e-15 else dt) @ z
+            # A full step (to round-off of the grid times) takes the cached propagator.
+            path = (propagator(key, dt if abs(tau - dt) <= 1e-9 * dt else tau) @ z).reshape(SUBSTEPS, -1)
+            z_end = path[-1]
+            found, f_all, edges, sides = watched(region)
+            h = sides * (path @ f_all.T - edges)  # (SUBSTEPS, surfaces): < 0 past a surface
             crossing = None
-            for edge, entered in edges(region):
-                h0, h1 = float(gz @ z) - edge, float(gz @ z_end) - edge
-                # Starting on the edge just crossed (|h0| at round-off) is not a new crossing;
-                # round-off of Delta = g . z is bounded by a few eps |g| |z|.
-                roundoff = 64 * np.finfo(float).eps * float(np.abs(gz) @ np.abs(z))
-                if abs(h0) <= max(1e-9 * delta, roundoff) or h0 * h1 >= 0:
-                    continue
-                s = brentq(_edge_function, 0.0, tau, args=(systems[key], z, gz, edge), xtol=1e-14, rtol=1e-13)
+            for i in np.flatnonzero((h < 0).any(axis=0)):
+                surface = found[i]
+                j = int(np.argmax(h[:, i] < 0))  # the sub-interval (j, j + 1) in which it is crossed
+                # Round-off of f . z is bounded by a few eps |f| |z|. Starting on the surface
+                # (just entered through it) and leaving at once is a crossing at s = 0.
+                h0 = surface.side * (float(surface.f @ z) - surface.edge)
+                tol = max(1e-9 * abs(surface.edge), 64 * eps * float(np.abs(surface.f) @ np.abs(z)))
+                if j == 0 and h0 <= tol:
+                    s = 0.0
+                else:
+                    s = brentq(
+                        _edge_function,
+                        j * tau / SUBSTEPS,
+                        (j + 1) * tau / SUBSTEPS,
+                        args=(system(key), z, surface.f, surface.edge),
+                        xtol=1e-14,
+                        rtol=1e-13,
+                    )
                 if crossing is None or s < crossing[0]:
-                    crossing = (s, entered)
+                    crossing = (s, surface.entered)
             if crossing is None:
                 z, t = z_end, end
+                immediate = 0
                 continue
             s, entered = crossing
-            z = scipy.linalg.expm(systems[key] * s) @ z
+            immediate = immediate + 1 if s == 0.0 else 0
+            if immediate > 8:
+                raise RuntimeError(f"the motion slides on a switching surface at t = {t:.6g} s ({region} -> {entered})")
+            z = scipy.linalg.expm(system(key) * s) @ z
             t += s
+            if entered[0] != region[0]:
+                switches.append(t)
             region = entered
-            switches.append(t)
         if t_gust and t >= t_gust:
             z[n], z[n + 1] = 1.0, 0.0  # the gust has passed: its generator no longer matters
-        samples[k], regions[k] = z[:n], region
-    y = samples @ held.c.T
-    out = {name: y[:, held.outputs.index(name)] for name in SIGNALS}
-    relative = samples @ g
-    limits = _limit_use(design, kind, samples=samples, regions=regions, models=(held, free), delta=delta)
+        samples[k] = z
+        regions.append(region)
+    first = pieces.model((GAP, 0, 0))
+    x = samples[:, :n]
+    y = x @ first.c.T
+    out = {name: y[:, first.outputs.index(name)] for name in SIGNALS}
+    relative = x @ pieces.g
     return NonlinearResponse(
         t=t_grid,
         z_tip=out["z_tip"],
@@ -266,34 +432,45 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
         speed=float(speed),
         actuator=kind,
         lco=_extract_lco(t_grid, relative, delta),
-        states=samples,
-        state_labels=held.states,
-        limit_use=limits,
+        states=x,
+        state_labels=first.states,
+        **_ema_commands(
+            design, kind, samples=samples, regions=regions, pieces=pieces, command_amplitude=command_amplitude
+        ),
+        saturated=pieces.saturate,
     )
 
 
-def _limit_use(
+def _ema_commands(
     design: Design,
     kind: str,
     *,
     samples: np.ndarray,
-    regions: np.ndarray,
-    models: tuple[AirspeedModel, AirspeedModel],
-    delta: float,
-) -> tuple[float, float] | None:
-    """Peak |current command| / current limit and peak |motor speed| / speed limit (EMA only).
-
-    The simulation does not saturate them yet; these ratios say whether it should have: above 1,
-    the real actuator would have been limited and the linear-loop result is optimistic.
-    """
+    regions: list[Region],
+    pieces: _Pieces,
+    command_amplitude: float,
+) -> dict[str, object]:
+    """The EMA's current and speed commands, before their limits (as peak use of the limits:
+    above 1, the limit was reached) and as applied."""
     if kind != "ema":
-        return None
-    held, free = models
-    out = np.empty((samples.shape[0], 2))
-    rows = [held.outputs.index("i_cmd"), held.outputs.index("omega_m")]
-    for region, model, shift in ((GAP, free, 0.0), (POSITIVE, held, delta), (NEGATIVE, held, -delta)):
-        mask = regions == region
-        if mask.any():
-            out[mask] = samples[mask] @ model.c[rows].T + shift * model.d[rows, 2]
+        return {}
+    raw, applied = np.empty((samples.shape[0], 2)), np.empty((samples.shape[0], 2))
+
+    def code(r: Region) -> int:
+        return 9 * (r[0] + 1) + 3 * (r[1] + 1) + r[2] + 1
+
+    codes = np.array([code(r) for r in regions])
+    for region in set(regions):
+        mask = codes == code(region)
+        for j, (name, limited) in enumerate((("i_cmd_raw", True), ("omega_cmd_raw", False))):
+            raw[mask, j] = samples[mask] @ pieces.output(region, name, command_amplitude)
+            held = region[2 if limited else 1]
+            limit = design.ema.current_limit if limited else design.ema.speed_limit
+            applied[mask, j] = held * limit if held else raw[mask, j]
     ema = design.ema
-    return float(np.abs(out[:, 0]).max() / ema.current_limit), float(np.abs(out[:, 1]).max() / ema.speed_limit)
+    peaks = np.abs(raw).max(axis=0)
+    return {
+        "limit_use": (float(peaks[0] / ema.current_limit), float(peaks[1] / ema.speed_limit)),
+        "commands": applied,
+        "limits": (ema.current_limit, ema.speed_limit),
+    }
