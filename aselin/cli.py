@@ -21,6 +21,7 @@ from aselin.design import Design, DesignError, load_design, parse_override
 
 if TYPE_CHECKING:
     from aselin.analysis.actuators import StiffnessResult
+    from aselin.analysis.damper import DamperResult
     from aselin.analysis.loops import LoopDesign
 
 EXIT_DESIGN_ERROR = 2
@@ -39,7 +40,9 @@ def flutter_table(result: FlutterResult, design: Design, actuator: str | None = 
     elif actuator in (None, "spring"):
         model = f"3-DoF model, hinge spring k_beta = {cs.stiffness_per_span:g} N m/rad per m"
     else:
-        model = f"3-DoF model, surface driven by the {actuator.upper()}"
+        from aselin.plots.style import actuator_name
+
+        model = f"3-DoF model, surface driven by the {actuator_name(actuator)}"
     lines = [
         f"{design.source or design.name}: {model}",
         f"sweep {sw.v_min:g} to {sw.v_max:g} m/s on {sw.n} speeds; crossings located to 1e-6 relative",
@@ -184,6 +187,48 @@ def _cmd_stiffness(args: argparse.Namespace) -> int:
     return 0
 
 
+def damper_table(result: DamperResult) -> str:
+    """The damper curve and the minimum damper, for ``aselin damper``."""
+    from aselin.plots.damper import failure_label
+
+    def speed(v: float) -> str:
+        return f"none below {result.v_max:g} m/s" if not np.isfinite(v) else f"{v:.2f} m/s"
+
+    lines = [
+        f"failed EMA, {failure_label(result)}: flutter speed against the hinge damper D",
+        f"  required (1.15 V_D)   {result.required_speed:.2f} m/s",
+        f"  no damper             {speed(result.undamped_flutter_speed)}",
+    ]
+    if result.achievable:
+        below = "" if result.below_fails is None else f", with 0.9 x it: {'un' * result.below_fails}stable"
+        lines.append(
+            f"  minimum damper        {result.min_damper:.4g} N m s/rad "
+            f"(flutter {speed(result.min_damper_flutter_speed)}); "
+            f"eigenvalues stable up to 1.15 V_D: {'yes' if result.confirmed else 'NO'}{below}"
+        )
+    else:
+        lines.append(
+            f"  NOT ACHIEVABLE: no damper up to {result.dampers[-1]:g} N m s/rad keeps the model flutter free up to "
+            f"1.15 V_D; the best flutter speed reached is {speed(result.best_speed)}"
+        )
+    shape = "monotonic" if result.monotonic else "not monotonic"
+    low_d, low_v = result.lowest
+    if low_v < result.undamped_flutter_speed:
+        shape += f": a little damping is worse than none (lowest {speed(low_v)} at D = {low_d:.3g} N m s/rad)"
+    lines.append(f"  the curve is {shape}")
+    lines += ["", "    damper [N m s/rad]   flutter speed"]
+    lines += [f"    {d:18.4g}   {speed(v)}" for d, v in zip(result.dampers, result.flutter_speeds, strict=True)]
+    return "\n".join(lines)
+
+
+def _cmd_damper(args: argparse.Namespace) -> int:
+    from aselin.analysis.damper import damper_design
+
+    result = damper_design(_load(args))
+    print(json.dumps(result.to_json()) if args.json else damper_table(result))
+    return 0
+
+
 def _cmd_report(args: argparse.Namespace) -> int:
     from aselin.report import write_report
 
@@ -319,9 +364,12 @@ def _cmd_validate_lco(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_actuator_argument(parser: argparse.ArgumentParser) -> None:
+def _add_actuator_argument(parser: argparse.ArgumentParser, *, failed: bool = True) -> None:
+    """--actuator; ``failed``: the failed EMA too (not where freeplay is modelled)."""
     parser.add_argument(
-        "--actuator", choices=["spring", "ema", "sha"], help="what holds the surface (default: [hinge] actuator)"
+        "--actuator",
+        choices=["spring", "ema", "sha", *(["ema-failed"] if failed else [])],
+        help="what holds the surface (default: [hinge] actuator)",
     )
 
 
@@ -356,14 +404,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("lco", help="limit cycles of the hinge freeplay by describing function")
     _add_design_arguments(p, sweep_flags=False)
-    _add_actuator_argument(p)
+    _add_actuator_argument(p, failed=False)
     p.add_argument("--speeds", metavar="A,B,C", help="exactly these airspeeds [m/s]")
     p.add_argument("--json", action="store_true", help="print only JSON on stdout")
     p.set_defaults(run=_cmd_lco)
 
     p = sub.add_parser("validate-lco", help="describing function against nonlinear simulation at 8 speeds")
     _add_design_arguments(p, sweep_flags=False)
-    _add_actuator_argument(p)
+    _add_actuator_argument(p, failed=False)
     p.add_argument("--json", action="store_true", help="print only JSON on stdout")
     p.set_defaults(run=_cmd_validate_lco)
 
@@ -377,6 +425,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--actuator", choices=["ema", "sha", "both"], default="both")
     p.add_argument("--json", action="store_true", help="print only JSON on stdout")
     p.set_defaults(run=_cmd_stiffness)
+
+    p = sub.add_parser("damper", help="failed EMA: flutter speed against the hinge damper, and the minimum damper")
+    _add_design_arguments(p, sweep_flags=False)
+    p.add_argument("--json", action="store_true", help="print only JSON on stdout")
+    p.set_defaults(run=_cmd_damper)
 
     p = sub.add_parser("report", help="write the report (PNG figures, index.html, summary.json)")
     _add_design_arguments(p, sweep_flags=False)

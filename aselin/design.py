@@ -30,6 +30,7 @@ __all__ = [
     "EmaGains",
     "EmaTargets",
     "Envelope",
+    "Failure",
     "Freeplay",
     "Gust",
     "Hinge",
@@ -301,7 +302,10 @@ class Hinge(_Section):
     """What holds the control surface on the wing."""
 
     actuator: str = _spec(
-        "-", "'spring' (the literature hinge of [control_surface]), 'ema' or 'sha'", one_of("spring", "ema", "sha")
+        "-",
+        "'spring' (the literature hinge of [control_surface]), 'ema', 'sha', or 'ema-failed' (the EMA after a "
+        "failure, as [failure] describes it)",
+        one_of("spring", "ema", "sha", "ema-failed"),
     )
 
 
@@ -332,6 +336,27 @@ class Freeplay(_Section):
         return float(np.radians(self.gap_deg)) / 2
 
 
+@dataclass(frozen=True)
+class Failure(_Section):
+    """The EMA after a detected failure: motor torque shut off, a passive damper at the hinge."""
+
+    mode: str = _spec(
+        "-",
+        "'motor-off' (the drive train stays connected and is back-driven) or 'declutched' (a fail-safe clutch "
+        "has disconnected it: the surface is free but for the damper)",
+        one_of("motor-off", "declutched"),
+    )
+    damper: float = _spec("N m s/rad", "passive damper D at the hinge, between surface and wing", nonnegative)
+    short_circuit: bool = _spec(
+        "-", "motor-off: windings short-circuited, back-EMF damping K_t^2/R at the motor", default=False
+    )
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.short_circuit and self.mode != "motor-off":
+            raise DesignError("short_circuit", f"got true with mode '{self.mode}', expected it only with 'motor-off'")
+
+
 # Section name -> (dataclass, required). The order is the order of the file and the README.
 SECTIONS: dict[str, tuple[type, bool]] = {
     "wing": (Wing, True),
@@ -344,6 +369,7 @@ SECTIONS: dict[str, tuple[type, bool]] = {
     "envelope": (Envelope, False),
     "gust": (Gust, False),
     "freeplay": (Freeplay, False),
+    "failure": (Failure, False),
 }
 
 
@@ -365,6 +391,7 @@ class Design:
     envelope: Envelope | None = None
     gust: Gust | None = None
     freeplay: Freeplay | None = None
+    failure: Failure | None = None
     name: str = "design"
     source: str | None = None
 
@@ -373,12 +400,15 @@ class Design:
         for actuator in ("ema", "sha"):
             if cs is None and getattr(self, actuator) is not None:
                 raise DesignError(actuator, "expected a [control_surface] too: the surface is the actuator's load")
+        if self.failure is not None and self.ema is None:
+            raise DesignError("failure", "expected an [ema] section too: [failure] describes the EMA after a failure")
         if self.hinge is not None:
             if cs is None:
                 raise DesignError("hinge", "expected a [control_surface] too: [hinge] says what holds it")
             kind = self.hinge.actuator
-            if kind != "spring" and getattr(self, kind) is None:
-                raise DesignError("hinge.actuator", f"got '{kind}', expected a [{kind}] section to describe it")
+            for needed in {"spring": (), "ema-failed": ("ema", "failure")}.get(kind, (kind,)):
+                if getattr(self, needed) is None:
+                    raise DesignError("hinge.actuator", f"got '{kind}', expected a [{needed}] section to describe it")
         if cs is None:
             return
         if self.aero.Mbetadot is None:
@@ -419,7 +449,9 @@ class Design:
 
     def without_control_surface(self) -> Design:
         """The binary bending–torsion model of the same wing (no surface, so no actuators)."""
-        return dataclasses.replace(self, control_surface=None, ema=None, sha=None, hinge=None, freeplay=None)
+        return dataclasses.replace(
+            self, control_surface=None, ema=None, sha=None, hinge=None, freeplay=None, failure=None
+        )
 
 
 # --- loading --------------------------------------------------------------------------

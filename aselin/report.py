@@ -30,12 +30,14 @@ from aselin.analysis.actuators import (
     loop_root_loci,
     step_responses,
 )
+from aselin.analysis.damper import critical_speed, damper_design
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
 from aselin.analysis.gust import amplitude_spectrum, gust_response
 from aselin.analysis.loops import LoopDesign, design_loops
 from aselin.analysis.validation import flutter_branch_onset, gust_onsets, validate_lco
 from aselin.design import Design
 from aselin.plots.actuators import plot_stiffness
+from aselin.plots.damper import failure_label, plot_damper, plot_failure_responses
 from aselin.plots.flutter import (
     plot_actuator_comparison,
     plot_real_part,
@@ -755,6 +757,145 @@ def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]
     return section, summary
 
 
+# Failure cases of the report: (mode, windings short-circuited, what holds the surface, why considered)
+FAILURE_CASES = (
+    (
+        "motor-off",
+        False,
+        "the back-driven rotor (N² J_m) through the drive train, viscous losses",
+        "loss of power or an inverter shut-down after a detected fault: the windings open",
+    ),
+    (
+        "motor-off",
+        True,
+        "the same, with the back-EMF damping N² K_t²/R of shorted windings",
+        "the inverter shorts the phases on purpose (dynamic braking), or a winding short",
+    ),
+    (
+        "declutched",
+        False,
+        "nothing but the damper",
+        "a jam or a broken drive train makes the fail-safe clutch disconnect the actuator",
+    ),
+)
+FAILURE_DAMPER_RATIOS = (0.9, 1.0, 2.0)  # times the minimum damper, for the responses
+
+
+def _failure_section(design: Design, out: Path, progress: Callable[[str], None]) -> tuple[_Section, dict[str, object]]:
+    """Seed §4.7: the failed EMA, its fail-safe damper (figs. 4.47-4.54, Table 4.2)."""
+    failure = design.failure
+    sized = (failure.mode, failure.short_circuit)
+    section = _Section(
+        "Actuator failure (seed §4.7)",
+        "After a detected failure the EMA's motor torque is shut off and the surface is held only by what "
+        "remains of the actuator and a passive damper D at the hinge. The flutter speed is swept over D on a "
+        "logarithmic grid (with D = 0); the minimum damper, the smallest D above which the model stays flutter "
+        "free up to 1.15 V_D over the whole grid, is located by root-finding on that curve and confirmed on the "
+        f"eigenvalues (and 0.9 × it checked to fail). The baseline sizes its damper for '{failure.mode}'"
+        + (" (windings shorted)" if failure.short_circuit else "")
+        + f" and carries D = {failure.damper:g} N m s/rad.",
+    )
+    results = []
+    for mode, short, _, _ in FAILURE_CASES:
+        progress(f"  failure: damper curve ({mode}{', shorted' if short else ''})")
+        variant = design.with_values({"failure.mode": mode, "failure.short_circuit": short})
+        results.append(damper_design(variant))
+    rows = [
+        "<tr><th>failure mode</th><th>what holds the surface</th><th>why considered</th>"
+        "<th>flutter speed, no damper [m/s]</th><th>minimum damper [N m s/rad]</th>"
+        "<th>flutter speed there [m/s]</th><th>shape of the curve</th></tr>"
+    ]
+    summary: dict[str, object] = {"required_speed": results[0].required_speed, "sized_for": failure.mode, "cases": []}
+    for (mode, short, holds, why), r in zip(FAILURE_CASES, results, strict=True):
+        low_d, low_v = r.lowest
+        shape = "monotonic" if r.monotonic else "not monotonic"
+        if low_v < r.undamped_flutter_speed:
+            shape += f"; lowest {_speed(low_v)} m/s at D = {low_d:.4g} N m s/rad (worse than none)"
+        minimum = "not achievable" if r.min_damper is None else f"{r.min_damper:.4g}"
+        rows.append(
+            f"<tr><td>{html.escape(failure_label(r))}{' (sized for)' if (mode, short) == sized else ''}</td>"
+            f"<td>{html.escape(holds)}</td><td>{html.escape(why)}</td><td>{_speed(r.undamped_flutter_speed)}</td>"
+            f"<td>{minimum}</td><td>{_speed(r.min_damper_flutter_speed)}</td><td>{html.escape(shape)}</td></tr>"
+        )
+        summary["cases"].append(
+            {
+                "mode": mode,
+                "short_circuit": short,
+                "undamped_flutter_speed": r.undamped_flutter_speed,
+                "min_damper": r.min_damper,
+                "min_damper_flutter_speed": r.min_damper_flutter_speed,
+                "achievable": r.achievable,
+                "confirmed": r.confirmed,
+                "monotonic": r.monotonic,
+            }
+        )
+    section.tables.append(
+        "<table>\n<caption>Seed Table 4.2: the failure modes considered (requirement 1.15 V_D = "
+        f"{results[0].required_speed:.2f} m/s)</caption>\n" + "\n".join(rows) + "\n</table>"
+    )
+    design_result = results[[(m, sc) for m, sc, _, _ in FAILURE_CASES].index(sized)]
+    section.add_figure(
+        plot_damper(results)[0],
+        out,
+        "fig_4_47_damper_flutter_speed.png",
+        "Seed figs. 4.47–4.49: flutter speed of the failed EMA against the hinge damper D, for the three failure "
+        "modes, with the requirement 1.15 V_D; right, a zoom on the requirement. D = 0 sits at the left end of "
+        "the axis. The curves need not be monotonic: the free surface's own mode loses damping first as a small "
+        "damper couples it to the wing, and only a damper large enough to hold the surface against the torsion "
+        "mode clears the requirement.",
+    )
+    summary["min_damper"] = design_result.min_damper
+    if design_result.min_damper and design.gust is not None:
+        progress("  failure: gust responses by damper")
+        required = design_result.required_speed
+        speeds = (0.9 * required, required)
+        dampers = [ratio * design_result.min_damper for ratio in FAILURE_DAMPER_RATIOS]
+        responses = [
+            [
+                gust_response(design.with_values({"failure.damper": d}), v, actuator="ema-failed", t_end=10.0)
+                for d in dampers
+            ]
+            for v in speeds
+        ]
+        below = critical_speed(flutter_sweep(design.with_values({"failure.damper": dampers[0]}), actuator="ema-failed"))
+        labels = [
+            f"D = {d:.0f} N m s/rad ({ratio:g} × minimum)"
+            for d, ratio in zip(dampers, FAILURE_DAMPER_RATIOS, strict=True)
+        ]
+        section.add_figure(
+            plot_failure_responses(
+                responses, labels, title=f"Failed EMA ({failure_label(design_result)}), design gust"
+            )[0],
+            out,
+            "fig_4_50_failure_gust_beta.png",
+            "Seed figs. 4.50–4.54: control rotation after the design gust with the EMA failed, for dampers of "
+            + ", ".join(f"{x:g}" for x in FAILURE_DAMPER_RATIOS)
+            + " times the minimum, at 0.9 × 1.15 V_D and at 1.15 V_D itself. At the requirement the minimum damper "
+            "leaves the critical mode neutral (a sustained oscillation), less lets it grow, twice the minimum damps "
+            f"it. The curve rises steeply just below the minimum: {FAILURE_DAMPER_RATIOS[0]:g} × the minimum "
+            f"flutters from {below:.2f} m/s already.",
+        )
+        late = [(r.t >= 2.0) for r in responses[1]]
+        spectra = [
+            amplitude_spectrum(r.t[m], r.beta[m], label) for r, m, label in zip(responses[1], late, labels, strict=True)
+        ]
+        section.add_figure(
+            plot_spectra(
+                spectra,
+                unit="deg",
+                scale=np.degrees(1.0),
+                log=True,
+                title=f"Control rotation at {required:.2f} m/s, failed EMA",
+            )[0],
+            out,
+            "fig_4_52_failure_fft.png",
+            "FFT of the control rotation after the gust (from 2 s on) at 1.15 V_D for the three damper ratios: the "
+            "line of the critical mode (the surface's own, near 4 Hz) grows as the damper falls to and below the "
+            "minimum; with twice the minimum the torsion mode near 5.6 Hz is what remains.",
+        )
+    return section, summary
+
+
 LIMIT_GUST_FACTOR = 2.0  # the design gust times this, to show the EMA's limits at work
 
 
@@ -815,6 +956,10 @@ def write_report(design: Design, out: Path, progress: Callable[[str], None] = la
             freeplay, freeplay_summary = _freeplay_section(design, work, progress)
             sections.append(freeplay)
             summary["freeplay"] = freeplay_summary
+        if design.failure is not None and design.ema is not None and design.envelope is not None:
+            failure, failure_summary = _failure_section(design, work, progress)
+            sections.append(failure)
+            summary["failure"] = failure_summary
         summary["cases"] = {case.key: _case_summary(case) for case in cases}
         if design.envelope is not None:
             summary["required_speed"] = 1.15 * design.envelope.dive_speed

@@ -132,6 +132,9 @@ ASE_FIGURES = {
     "fig_4_21_freeplay_gust_responses.png",
     "fig_4_35_freeplay_fft_z.png",
     "fig_ema_limits.png",
+    "fig_4_47_damper_flutter_speed.png",
+    "fig_4_50_failure_gust_beta.png",
+    "fig_4_52_failure_fft.png",
     "fig_4_38_damping_by_actuator.png",
     "fig_4_39_frequency_by_actuator.png",
     "fig_4_12_gust_responses.png",
@@ -182,6 +185,15 @@ def test_report_contents(report_dir):
     at = actuators["stiffness_at_flutter"]
     assert at["frequency_hz"] == pytest.approx(cases["ase_spring"]["flutter_frequency_hz"], rel=1e-12)
     assert at["sha"]["phase_deg"] > 0  # the SHA damps the hinge at the flutter frequency
+    failure = summary["failure"]
+    assert failure["sized_for"] == "declutched"
+    assert [(c["mode"], c["short_circuit"]) for c in failure["cases"]] == [
+        ("motor-off", False),
+        ("motor-off", True),
+        ("declutched", False),
+    ]
+    assert all(c["confirmed"] for c in failure["cases"])
+    assert failure["min_damper"] == failure["cases"][2]["min_damper"] > 0
 
 
 def test_report_html_is_offline_and_shows_every_figure(report_dir):

@@ -129,6 +129,8 @@ def lco_analysis(design: Design, *, actuator: str | None = None, speeds: ArrayLi
     if design.control_surface is None:
         raise DesignError("control_surface", "missing, expected a table: the freeplay is at its hinge")
     kind = design.actuator if actuator is None else actuator
+    if kind == "ema-failed":
+        raise DesignError("hinge.actuator", "got 'ema-failed', expected 'spring', 'ema' or 'sha': no freeplay model")
     gap_deg = 0.0 if design.freeplay is None else design.freeplay.gap_deg
     free = ase_airspeed_model(design, kind, contact=0.0)
     held = ase_airspeed_model(design, kind, contact=1.0)

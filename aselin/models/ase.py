@@ -24,7 +24,7 @@ from aselin.models.wing import OUTPUTS, wing_airspeed_model, wing_lti
 
 __all__ = ["ACTUATORS", "AseParts", "ase_airspeed_model", "ase_lti", "ase_parts"]
 
-ACTUATORS = ("spring", "ema", "sha")
+ACTUATORS = ("spring", "ema", "sha", "ema-failed")
 
 
 @dataclass(frozen=True)
@@ -64,7 +64,7 @@ def ase_parts(design: Design, actuator: str | None = None, *, held: tuple[int, i
     ``limit_bias`` and the outputs ``omega_cmd_raw``, ``i_cmd_raw``.
     """
     from aselin.analysis.loops import ema_gains
-    from aselin.models.ema import ema_drive, saturated_drive
+    from aselin.models.ema import ema_drive, failed_drive, saturated_drive
     from aselin.models.sha import oil_column_stiffness, piston_inertia, sha_drive
 
     if design.control_surface is None:
@@ -72,12 +72,20 @@ def ase_parts(design: Design, actuator: str | None = None, *, held: tuple[int, i
     kind = design.actuator if actuator is None else actuator
     if kind not in ACTUATORS:
         raise ValueError(f"actuator: got {kind!r}, expected one of {', '.join(ACTUATORS)}")
-    if kind != "spring" and getattr(design, kind) is None:
-        raise DesignError(kind, f"missing, expected a table: the design has no {kind.upper()}")
+    for needed in {"spring": (), "ema-failed": ("ema", "failure")}.get(kind, (kind,)):
+        if getattr(design, needed) is None:
+            raise DesignError(needed, f"missing, expected a table: the {kind} hinge needs it")
     if held is not None and kind != "ema":
         raise ValueError(f"held: only the EMA has saturations in the model, not the {kind}")
     if kind == "spring":
         return AseParts("spring", _spring_drive(design), 0.0, np.zeros(0))
+    if kind == "ema-failed":
+        ema = design.ema
+        drive = failed_drive(ema, design.failure)
+        weights = _weights(
+            drive, {"theta_m": ema.transmission_stiffness / ema.reduction**2, "omega_m": ema.rotor_inertia}
+        )
+        return AseParts("ema-failed", drive, 0.0, weights)
     if kind == "ema":
         ema = design.ema
         gains = ema_gains(design)
@@ -189,6 +197,8 @@ def ase_airspeed_model(
     parts = ase_parts(design, actuator, held=held)
     if not 0.0 <= contact <= 1.0:
         raise ValueError(f"contact: got {contact}, expected a describing-function gain in [0, 1]")
+    if contact < 1.0 and parts.actuator == "ema-failed":
+        raise ValueError("freeplay is not modelled for the failed EMA")
     drive = through_freeplay(parts.drive, far_side_map(design, parts), contact) if contact < 1.0 else parts.drive
     wing = wing_airspeed_model(design, hinge_spring=False, hinge_inertia=parts.hinge_inertia, rate_output=True)
     ad, bd, cd, dd = (np.asarray(m, dtype=float) for m in (drive.A, drive.B, drive.C, drive.D))

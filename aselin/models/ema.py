@@ -17,10 +17,18 @@ import dataclasses
 import control
 import numpy as np
 
-from aselin.design import Ema, EmaGains
+from aselin.design import Ema, EmaGains, Failure
 from aselin.models.actuator import NODE_INPUTS, static_gain
 
-__all__ = ["HELD", "ema_drive", "ema_mechanics", "rigid_variant", "saturated_drive"]
+__all__ = [
+    "HELD",
+    "ema_drive",
+    "ema_mechanics",
+    "failed_drive",
+    "rigid_variant",
+    "saturated_drive",
+    "short_circuit_damping",
+]
 
 # The transmission made this much stiffer stands for "without the first mechanical mode":
 # the mode moves 100 times higher in frequency (46 Hz -> 4.6 kHz for the baseline), out of
@@ -191,4 +199,68 @@ def ema_drive(ema: Ema, gains: EmaGains) -> control.StateSpace:
         outputs=outputs,
         states=linear.state_labels,
         name="ema",
+    )
+
+
+def short_circuit_damping(ema: Ema) -> float:
+    """K_t^2 / R [N m s/rad at the motor]: the back-EMF torque of short-circuited windings
+    (K_e = K_t in SI units; the winding inductance neglected against the flutter band)."""
+    return ema.torque_constant**2 / ema.winding_resistance
+
+
+def failed_drive(ema: Ema, failure: Failure) -> control.StateSpace:
+    """The EMA after a failure, in drive form: no motor torque, the hinge damper D.
+
+    motor-off: the rotor and reduction stay connected and are back-driven through the drive
+    train: ``ema_mechanics`` with no current (or, windings short-circuited, the back-EMF
+    current i = -K_t omega_m / R), plus T = -D beta_act_dot. declutched: only the damper.
+
+    Inputs ``beta_cmd`` (unused: no loop is left), ``beta_act``, ``beta_act_dot``; output
+    ``T_act``.
+    """
+    damper = static_gain(-failure.damper, "beta_act_dot", "T_damper", "damper")
+    if failure.mode == "declutched":
+        return control.ss(
+            np.zeros((0, 0)),
+            np.zeros((0, 3)),
+            np.zeros((1, 0)),
+            [[0.0, 0.0, -failure.damper]],
+            inputs=["beta_cmd", *NODE_INPUTS],
+            outputs=["T_act"],
+            name="ema_failed",
+        )
+    windings = short_circuit_damping(ema) / ema.torque_constant if failure.short_circuit else 0.0
+    mechanics = ema_mechanics(dataclasses.replace(ema, current_loop="ideal", current_bandwidth_hz=None))
+    blocks = [
+        control.ss(
+            mechanics.A,
+            mechanics.B,
+            mechanics.C,
+            mechanics.D,
+            inputs=mechanics.input_labels,
+            outputs=["T_train", "omega_m", "i"],
+            states=mechanics.state_labels,
+            name=mechanics.name,
+        ),
+        static_gain(-windings, "omega_m", "i_cmd", "windings"),
+        damper,
+        control.summing_junction(inputs=["T_train", "T_damper"], output="T_act", name="hinge_torque"),
+    ]
+    held = control.interconnect(
+        blocks,
+        inplist=list(NODE_INPUTS),
+        outlist=["T_act"],
+        inputs=list(NODE_INPUTS),
+        outputs=["T_act"],
+        check_unused=False,
+    )
+    return control.ss(  # the command input kept for the drive form, acting on nothing
+        held.A,
+        np.hstack([np.zeros((held.nstates, 1)), held.B]),
+        held.C,
+        np.hstack([np.zeros((1, 1)), held.D]),
+        inputs=["beta_cmd", *NODE_INPUTS],
+        outputs=["T_act"],
+        states=held.state_labels,
+        name="ema_failed",
     )

@@ -37,6 +37,7 @@ ACTUATORS = {
     "ema": ("tab:blue", "EMA"),
     "ema without mechanical mode": ("tab:cyan", "EMA, rigid drive train"),
     "sha": ("tab:red", "SHA"),
+    "ema-failed": ("tab:purple", "failed EMA"),
 }
 
 

@@ -291,6 +291,8 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
     if fp is None or fp.gap_deg <= 0:
         raise DesignError("freeplay.gap_deg", "expected a gap > 0 for the nonlinear simulation")
     kind = design.actuator if actuator is None else actuator
+    if kind == "ema-failed":
+        raise DesignError("hinge.actuator", "got 'ema-failed', expected 'spring', 'ema' or 'sha': no freeplay model")
     if not (np.isfinite(speed) and speed >= 0 and t_end > 0 and dt > 0):
         raise ValueError("speed, t_end, dt: expected speed >= 0 [m/s] and positive times [s]")
     if not (np.isfinite(command_amplitude) and command_frequency_hz > 0):

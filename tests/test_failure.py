@@ -1,0 +1,172 @@
+"""Actuator failure: the failed EMA, the fail-safe damper and ``aselin damper``."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from aselin import load_design
+from aselin.analysis.damper import critical_speed, damper_design, required_speed
+from aselin.analysis.flutter import flutter_sweep
+from aselin.cli import main
+from aselin.design import DesignError
+from aselin.models.ase import ase_airspeed_model, ase_lti
+from aselin.models.ema import short_circuit_damping
+from aselin.models.wing import wing_airspeed_model
+
+from .conftest import DESIGNS
+
+BASELINE = DESIGNS / "baseline.toml"
+
+
+def failed(baseline, mode: str, damper: float, short_circuit: bool = False):
+    return baseline.with_values(
+        {"failure.mode": mode, "failure.damper": damper, "failure.short_circuit": short_circuit}
+    )
+
+
+@pytest.mark.parametrize("mode", ["motor-off", "declutched"])
+def test_a_very_large_damper_locks_the_surface(baseline, mode):
+    # D -> infinity holds beta = 0: the bending-torsion (binary) model of the same wing. The
+    # error falls like 1/D (1e6: 1.5e-4, 1e8: 1.5e-6 relative).
+    locked = flutter_sweep(baseline.without_control_surface()).flutter_speed
+    errors = [
+        abs(critical_speed(flutter_sweep(failed(baseline, mode, d), actuator="ema-failed")) / locked - 1)
+        for d in (1e6, 1e7, 1e8)
+    ]
+    assert errors[2] < 5e-6
+    assert errors[0] > errors[1] > errors[2]
+
+
+def test_zero_damper_declutched_is_the_free_surface(baseline):
+    # Nothing holds the surface: the wing with no hinge spring, exactly.
+    model = ase_airspeed_model(failed(baseline, "declutched", 0.0), "ema-failed")
+    free = wing_airspeed_model(baseline, hinge_spring=False)
+    np.testing.assert_array_equal(model.a, free.a)
+
+
+@pytest.mark.parametrize("short_circuit", [False, True])
+def test_zero_damper_motor_off_is_the_back_driven_drive_train(baseline, short_circuit):
+    # By hand: a fourth degree of freedom phi = theta_m / N, the rotor seen at the output
+    # (inertia N^2 J_m, viscous N^2 b_m plus N^2 K_t^2/R with shorted windings), joined to the
+    # surface by the drive train k_t, c_t. Its eigenvalues against aselin's model at 50 m/s.
+    design = failed(baseline, "motor-off", 0.0, short_circuit)
+    ema = design.ema
+    n2 = ema.reduction**2
+    inertia = n2 * ema.rotor_inertia
+    viscous = n2 * (ema.viscous_loss + (short_circuit_damping(ema) if short_circuit else 0.0))
+    k, c = ema.transmission_stiffness, ema.transmission_damping
+    wing = wing_airspeed_model(baseline, hinge_spring=False)
+    speed = 50.0
+    a_w = wing.state_matrix(speed)
+    torque = wing.b[0][:, wing.inputs.index("T_hinge")]  # d(x')/dT_hinge
+    beta, beta_dot = wing.states.index("q_beta"), wing.states.index("q_beta_dot")
+    a = np.zeros((8, 8))
+    a[:6, :6] = a_w
+    # T_hinge = k (phi - beta) + c (phi' - beta')
+    a[:6, beta] -= torque * k
+    a[:6, beta_dot] -= torque * c
+    a[:6, 6] += torque * k
+    a[:6, 7] += torque * c
+    a[6, 7] = 1.0
+    a[7, beta], a[7, beta_dot], a[7, 6], a[7, 7] = k / inertia, c / inertia, -k / inertia, -(c + viscous) / inertia
+    expected = np.sort_complex(np.linalg.eigvals(a))
+    model = ase_airspeed_model(design, "ema-failed")
+    got = np.sort_complex(np.linalg.eigvals(model.state_matrix(speed)))
+    np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
+
+
+def test_minimum_damper_meets_the_requirement_and_ten_percent_less_does_not(baseline):
+    # Confirmed on python-control's interconnected model (the second path), not the sweep's.
+    result = damper_design(baseline)
+    assert result.achievable and result.min_damper > 0
+    required = required_speed(baseline)
+    assert result.min_damper_flutter_speed == pytest.approx(required, rel=1e-6)
+    speeds = np.linspace(5.0, required * (1 - 1e-6), 60)
+
+    def worst_real_part(damper: float) -> float:
+        design = failed(baseline, baseline.failure.mode, damper)
+        worst = -np.inf
+        for v in speeds:
+            poles = ase_lti(design, v, "ema-failed").poles()
+            oscillatory = poles[np.abs(poles.imag) > 1e-6]
+            worst = max(worst, float(oscillatory.real.max()))
+        return worst
+
+    assert worst_real_part(result.min_damper) < 0
+    assert worst_real_part(0.9 * result.min_damper) > 0
+    assert result.confirmed and result.below_fails
+
+
+def test_the_damper_curve_is_not_monotonic_for_the_declutched_surface(baseline):
+    # A little damping is worse than none: the free surface's own mode loses damping first.
+    result = damper_design(baseline)
+    low_d, low_v = result.lowest
+    assert not result.monotonic
+    assert low_v < result.undamped_flutter_speed - 5.0
+    assert 0 < low_d < result.min_damper
+
+
+def test_damper_not_achievable_says_so(capsys):
+    # 1.15 x 80 = 92 m/s is above the locked surface's own flutter speed (82.85 m/s).
+    args = ["damper", str(BASELINE), "--set", "envelope.dive_speed=80"]
+    assert main([*args, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["achievable"] is False and out["min_damper"] is None
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert "NOT ACHIEVABLE" in text and "82.85 m/s" in text
+
+
+def test_damper_cli_json_contract(capsys):
+    assert main(["damper", str(BASELINE), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) == {"required_speed", "min_damper", "achievable", "curve"}
+    assert set(out["curve"]) == {"damper", "flutter_speed"}
+    assert len(out["curve"]["damper"]) == len(out["curve"]["flutter_speed"]) == 42
+    assert out["curve"]["damper"][0] == 0.0
+    assert out["required_speed"] == pytest.approx(1.15 * 65.0)
+    assert out["min_damper"] == pytest.approx(561.3, rel=1e-3)  # README, failure table
+
+
+@pytest.mark.parametrize(
+    ("override", "key", "needle"),
+    [
+        ({"failure.damper": -1.0}, "failure.damper", "a number >= 0"),
+        ({"failure.mode": "jammed"}, "failure.mode", "'motor-off', 'declutched'"),
+        ({"failure.short_circuit": True}, "failure.short_circuit", "only with 'motor-off'"),
+        ({"failure.damper": "lots"}, "failure.damper", "expected a number"),
+    ],
+)
+def test_bad_failure_values_are_rejected_with_the_design_message(override, key, needle):
+    with pytest.raises(DesignError) as err:
+        load_design(BASELINE, override)
+    assert err.value.key == key and needle in str(err.value)
+
+
+def test_negative_damper_on_the_command_line_exits_2(capsys):
+    assert main(["damper", str(BASELINE), "--set", "failure.damper=-5"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "failure.damper" in err and "got -5.0" in err
+
+
+def test_failed_actuator_needs_its_sections(baseline, tmp_path):
+    text = BASELINE.read_text(encoding="utf-8")
+    without = tmp_path / "no_failure.toml"
+    without.write_text(text[: text.index("[failure]")], encoding="utf-8")
+    with pytest.raises(DesignError, match=r"hinge.actuator: got 'ema-failed', expected a \[failure\] section"):
+        load_design(without, {"hinge.actuator": "ema-failed"})
+    design = baseline.with_values({"hinge.actuator": "ema-failed"})
+    assert design.actuator == "ema-failed"
+    assert flutter_sweep(design).flutter_speed == flutter_sweep(baseline, actuator="ema-failed").flutter_speed
+
+
+def test_no_freeplay_model_for_the_failed_ema(capsys):
+    args = ["lco", str(BASELINE), "--actuator", "ema-failed"]
+    with pytest.raises(SystemExit):
+        main(args)
+    gap = ["--set", "freeplay.gap_deg=0.3"]
+    assert main(["simulate", str(BASELINE), "--speed", "50", "--nonlinear", "--actuator", "ema-failed", *gap]) == 2
+    assert "no freeplay model" in capsys.readouterr().err
