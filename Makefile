@@ -5,6 +5,10 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MPLBACKEND := Agg
+# aselin's matrices are small (tens of states): a multi-threaded BLAS only spins its threads.
+# One thread runs the report in 57 s instead of 66 s on 2 cores, with half the CPU, and does not
+# slow to a crawl when two jobs share the machine. Set it in the environment to override.
+export OPENBLAS_NUM_THREADS ?= 1
 
 .PHONY: report test lint benchmark clean
 

@@ -72,13 +72,14 @@ def flutter_table(result: FlutterResult, design: Design, actuator: str | None = 
     return "\n".join(lines)
 
 
-def _load(args: argparse.Namespace) -> Design:
+def _load(args: argparse.Namespace, path: str | None = None) -> Design:
+    """The design file ``path`` (default: the DESIGN argument) with the command's overrides."""
     overrides: dict[str, object] = dict(parse_override(text) for text in args.set)
     for flag, key in (("v_min", "sweep.v_min"), ("v_max", "sweep.v_max"), ("n", "sweep.n")):
         value = getattr(args, flag, None)
         if value is not None:
             overrides[key] = value
-    return load_design(args.design, overrides or None)
+    return load_design(args.design if path is None else path, overrides or None)
 
 
 def _cmd_flutter(args: argparse.Namespace) -> int:
@@ -230,16 +231,27 @@ def _cmd_damper(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
+    def progress(msg: str) -> None:
+        print(msg, file=sys.stderr, flush=True)
+
+    if (args.design is None) == (args.compare is None):
+        raise DesignError(None, "expected either DESIGN or --compare A B (not both)", "report")
+    if args.compare is not None:
+        from aselin.compare import write_comparison
+
+        a, b = (_load(args, path) for path in args.compare)
+        out = write_comparison(a, b, Path(args.out), progress=progress)
+        print(f"comparison written to {out}", file=sys.stderr)
+        return 0
     from aselin.report import write_report
 
-    design = _load(args)
-    out = write_report(design, Path(args.out), progress=lambda msg: print(msg, file=sys.stderr))
+    out = write_report(_load(args), Path(args.out), progress=progress)
     print(f"report written to {out}", file=sys.stderr)
     return 0
 
 
-def _add_design_arguments(parser: argparse.ArgumentParser, sweep_flags: bool) -> None:
-    parser.add_argument("design", help="design file (TOML)")
+def _add_design_arguments(parser: argparse.ArgumentParser, sweep_flags: bool, *, optional: bool = False) -> None:
+    parser.add_argument("design", nargs="?" if optional else None, help="design file (TOML)")
     parser.add_argument(
         "--set",
         action="append",
@@ -431,8 +443,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print only JSON on stdout")
     p.set_defaults(run=_cmd_damper)
 
-    p = sub.add_parser("report", help="write the report (PNG figures, index.html, summary.json)")
-    _add_design_arguments(p, sweep_flags=False)
+    p = sub.add_parser("report", help="write the report (PNG and SVG figures, index.html, summary.json)")
+    _add_design_arguments(p, sweep_flags=False, optional=True)
+    p.add_argument(
+        "--compare",
+        nargs=2,
+        metavar=("A", "B"),
+        help="instead of DESIGN: the reports of two design files and their comparison (--set applies to both)",
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="report directory, replaced atomically")
     p.set_defaults(run=_cmd_report)
     return parser
@@ -444,7 +462,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return args.run(args)
     except DesignError as err:
         if err.source is None:  # raised by an analysis, about the design as a whole
-            err = err.within(source=args.design)
+            err = err.within(source=args.design or " / ".join(getattr(args, "compare", None) or []) or None)
         print(f"aselin: {err}", file=sys.stderr)
         return EXIT_DESIGN_ERROR
 

@@ -65,8 +65,11 @@ class _Section:
     tables: list[str] = field(default_factory=list)  # HTML
 
     def add_figure(self, fig: Figure, out: Path, file: str, caption: str) -> None:
-        """Save ``fig`` as ``file`` in ``out``, close it, and list it with its caption."""
-        fig.savefig(out / file, dpi=110)
+        """Save ``fig`` as ``file`` (PNG) and as its SVG twin in ``out``, close it, and list it with
+        its caption. Both files are reproducible: no date in their metadata, fixed SVG ids."""
+        with plt.rc_context({"svg.hashsalt": "aselin", "svg.fonttype": "path"}):
+            fig.savefig(out / file, dpi=110)
+            fig.savefig((out / file).with_suffix(".svg"), metadata={"Date": None})
         plt.close(fig)
         self.figures.append((file, caption))
 
@@ -112,11 +115,22 @@ _CSS = """
 body { font-family: sans-serif; max-width: 980px; margin: 2em auto; color: #222; line-height: 1.45; }
 h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; margin-top: 2em; }
 figure { margin: 1.5em 0; } figure img { max-width: 100%; border: 1px solid #eee; }
-figcaption { font-size: .92em; color: #444; }
+figcaption { font-size: .92em; color: #444; } .files { white-space: nowrap; }
 table { border-collapse: collapse; margin: 1em 0; font-size: .92em; }
 th, td { border: 1px solid #bbb; padding: .3em .6em; text-align: right; }
 th:first-child, td:first-child { text-align: left; }
 """
+
+
+def _figure_html(number: int, file: str, caption: str) -> str:
+    """One numbered figure: its PNG, linking to its SVG twin, and its caption."""
+    svg = Path(file).with_suffix(".svg").name
+    return (
+        f'<figure id="fig{number}"><a href="{svg}"><img src="{file}" alt="{html.escape(caption)}"></a>'
+        f"<figcaption><b>Figure {number}.</b> {html.escape(caption)} "
+        f'<span class="files">[<a href="{file}">PNG</a> · <a href="{svg}">SVG</a>]</span>'
+        "</figcaption></figure>"
+    )
 
 
 def _html(design: Design, sections: list[_Section]) -> str:
@@ -130,15 +144,14 @@ def _html(design: Design, sections: list[_Section]) -> str:
         "SI units; speeds in m/s, frequencies in Hz, damping as the ratio ζ = −Re λ/|λ|. "
         'Numbers are also in <a href="summary.json">summary.json</a>.</p>',
     ]
+    number = 0
     for section in sections:
         parts.append(f"<h2>{html.escape(section.title)}</h2>")
         parts.append(f"<p>{section.text}</p>")
         parts.extend(section.tables)
         for file, caption in section.figures:
-            parts.append(
-                f'<figure><img src="{file}" alt="{html.escape(caption)}">'
-                f"<figcaption>{html.escape(caption)}</figcaption></figure>"
-            )
+            number += 1
+            parts.append(_figure_html(number, file, caption))
     parts.append("</body></html>")
     return "\n".join(parts)
 
@@ -385,7 +398,7 @@ def _actuator_section(
         section.add_figure(
             responses.plot("position")[0],
             out,
-            "position_bode.png",
+            "fig_3_6_position_bode.png",
             "Bode of the position loop, open (L) and closed (T), with the speed loop closed inside it.",
         )
 
@@ -512,7 +525,7 @@ def _flutter_section(design: Design, out: Path, progress: Callable[[str], None])
     )
     cases: list[_Case] = []
     progress(f"  sweep: {design.name} as designed ({kind or 'binary'})")
-    result = flutter_sweep(design, title=f"{design.name} ({kind or 'binary'})")
+    result = flutter_sweep(design, title=f"{design.name} ({actuator_name(kind) if kind else 'binary'})")
     cases.append(_Case("design", f"{design.name} as designed ({kind or 'binary'} hinge)", result))
     for figure, plot, file, caption in (
         (
@@ -592,13 +605,15 @@ def _flutter_section(design: Design, out: Path, progress: Callable[[str], None])
 
 
 FREEPLAY_GAPS_DEG = (0.3, 0.6, 1.0)  # the gaps the report studies besides none
+FREEPLAY_VALIDATION_GAP_DEG = 0.3  # the gap of the freeplay section when the design has none
 FREEPLAY_RATIOS = (1.2, 2.0, 5.0, 20.0)  # A/delta of the describing-function stiffness curves
 SINE_RATIOS, SINE_HZ = (2.0, 5.0, 20.0), 2.0  # command amplitudes (in delta) and frequency of the sine test
 
 
 def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]) -> tuple[_Section, dict[str, object]]:
     """DF LCO branches against simulation (spring and, with one, the EMA) and the seed's Table 4.1."""
-    gap = design.freeplay.gap_deg if design.freeplay is not None and design.freeplay.gap_deg > 0 else 0.3
+    has_gap = design.freeplay is not None and design.freeplay.gap_deg > 0
+    gap = design.freeplay.gap_deg if has_gap else FREEPLAY_VALIDATION_GAP_DEG
     with_gap = design.with_values({"freeplay.gap_deg": gap})
     section = _Section(
         "Hinge freeplay (seed §3.1.6, §4.5.2)",
@@ -934,43 +949,55 @@ def _limits_figure(design: Design, section: _Section, out: Path, summary: dict, 
     )
 
 
-def write_report(design: Design, out: Path, progress: Callable[[str], None] = lambda _msg: None) -> Path:
-    """Regenerate the report of ``design`` into ``out``; returns ``out``."""
+def _render(design: Design, work: Path, progress: Callable[[str], None]) -> dict[str, object]:
+    """Every section of the report of ``design`` into the directory ``work``; returns its summary."""
+    literature, cases = _literature_section(design, work, progress)
+    flutter, flutter_cases = _flutter_section(design, work, progress)
+    cases += flutter_cases
+    sections = [literature]
+    summary: dict[str, object] = {"design": design.name, "source": design.source, "aselin_version": __version__}
+    if design.ema is not None or design.sha is not None:
+        spring = next(c.result for c in cases if c.key == "ase_spring")
+        actuators, actuator_summary = _actuator_section(design, work, progress, spring.flutter_frequency_hz)
+        sections.append(actuators)
+        summary["actuators"] = actuator_summary
+    sections.append(flutter)
+    if design.control_surface is not None:
+        freeplay, freeplay_summary = _freeplay_section(design, work, progress)
+        sections.append(freeplay)
+        summary["freeplay"] = freeplay_summary
+    if design.failure is not None and design.ema is not None and design.envelope is not None:
+        failure, failure_summary = _failure_section(design, work, progress)
+        sections.append(failure)
+        summary["failure"] = failure_summary
+    summary["cases"] = {case.key: _case_summary(case) for case in cases}
+    if design.envelope is not None:
+        summary["required_speed"] = 1.15 * design.envelope.dive_speed
+    (work / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    (work / "index.html").write_text(_html(design, sections), encoding="utf-8")
+    return summary
+
+
+def _atomically(out: Path, fill: Callable[[Path], None]) -> Path:
+    """Let ``fill`` write a new directory, then put it in place of ``out``; on any failure the
+    previous ``out`` stays as it was."""
     out = Path(out).resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
     work = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
     try:
-        progress(f"aselin report: {design.source or design.name} -> {out}")
-        literature, cases = _literature_section(design, work, progress)
-        flutter, flutter_cases = _flutter_section(design, work, progress)
-        cases += flutter_cases
-        sections = [literature]
-        summary: dict[str, object] = {"design": design.name, "source": design.source, "aselin_version": __version__}
-        if design.ema is not None or design.sha is not None:
-            spring = next(c.result for c in cases if c.key == "ase_spring")
-            actuators, actuator_summary = _actuator_section(design, work, progress, spring.flutter_frequency_hz)
-            sections.append(actuators)
-            summary["actuators"] = actuator_summary
-        sections.append(flutter)
-        if design.control_surface is not None:
-            freeplay, freeplay_summary = _freeplay_section(design, work, progress)
-            sections.append(freeplay)
-            summary["freeplay"] = freeplay_summary
-        if design.failure is not None and design.ema is not None and design.envelope is not None:
-            failure, failure_summary = _failure_section(design, work, progress)
-            sections.append(failure)
-            summary["failure"] = failure_summary
-        summary["cases"] = {case.key: _case_summary(case) for case in cases}
-        if design.envelope is not None:
-            summary["required_speed"] = 1.15 * design.envelope.dive_speed
-        (work / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-        (work / "index.html").write_text(_html(design, sections), encoding="utf-8")
+        fill(work)
         os.chmod(work, 0o755)
         _replace_dir(work, out)
     except BaseException:
         shutil.rmtree(work, ignore_errors=True)
         raise
     return out
+
+
+def write_report(design: Design, out: Path, progress: Callable[[str], None] = lambda _msg: None) -> Path:
+    """Regenerate the report of ``design`` into ``out``; returns ``out``."""
+    progress(f"aselin report: {design.source or design.name} -> {Path(out).resolve()}")
+    return _atomically(out, lambda work: _render(design, work, progress))
 
 
 def _replace_dir(new: Path, out: Path) -> None:

@@ -108,7 +108,7 @@ ACTUATOR_FIGURES = {
     "fig_3_6_speed_bode.png",
     "fig_3_7_position_root_locus_high.png",
     "fig_3_8_position_root_locus_low.png",
-    "position_bode.png",
+    "fig_3_6_position_bode.png",
     "fig_3_14_ema_compliance.png",
     "fig_3_15_ema_stiffness.png",
     "fig_3_16_ema_torque_step.png",
@@ -161,7 +161,10 @@ def report_dir(tmp_path_factory, baseline):
 
 def test_report_contents(report_dir):
     files = {p.name for p in report_dir.iterdir()}
-    assert files == EXPECTED_FIGURES | ACTUATOR_FIGURES | ASE_FIGURES | {"index.html", "summary.json"}
+    figures = EXPECTED_FIGURES | ACTUATOR_FIGURES | ASE_FIGURES
+    svg = {name.replace(".png", ".svg") for name in figures}  # every figure also as SVG
+    assert files == figures | svg | {"index.html", "summary.json"}
+    assert all((report_dir / name).read_text()[:200].lstrip().startswith("<?xml") for name in svg)
     for name in EXPECTED_FIGURES:
         assert (report_dir / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     summary = json.loads((report_dir / "summary.json").read_text())
@@ -199,14 +202,17 @@ def test_report_contents(report_dir):
 def test_report_html_is_offline_and_shows_every_figure(report_dir):
     page = (report_dir / "index.html").read_text()
     assert "http://" not in page and "https://" not in page
-    for name in EXPECTED_FIGURES | ACTUATOR_FIGURES | ASE_FIGURES:
-        assert f'src="{name}"' in page
+    for number, name in enumerate(sorted(EXPECTED_FIGURES | ACTUATOR_FIGURES | ASE_FIGURES), start=1):
+        assert f'src="{name}"' in page and f'href="{name.replace(".png", ".svg")}"' in page
+        assert f"<b>Figure {number}.</b>" in page  # numbered, one caption each
     assert "<table>" in page and "flutter speed [m/s]" in page
 
 
 def test_report_is_reproducible(report_dir, baseline, tmp_path):
     again = write_report(baseline, tmp_path / "again")
     assert (again / "summary.json").read_text() == (report_dir / "summary.json").read_text()
+    for svg in report_dir.glob("*.svg"):  # no date, fixed ids: the vector figures are byte-identical
+        assert (again / svg.name).read_bytes() == svg.read_bytes(), svg.name
 
 
 def test_failed_report_leaves_the_previous_one(tmp_path, literature, monkeypatch):
@@ -230,3 +236,36 @@ def test_report_command(tmp_path, capsys):
     summary = json.loads((tmp_path / "bin" / "summary.json").read_text())
     assert "literature_low" not in summary["cases"]  # no control surface to stiffen
     assert summary["cases"]["design"]["flutter_speed"] == pytest.approx(82.8545, abs=1e-4)
+
+
+def test_compare_report(tmp_path, literature):
+    from aselin.compare import write_comparison
+
+    stiff = literature.with_values({"control_surface.stiffness_per_span": 1e5})
+    out = write_comparison(literature, stiff, tmp_path / "cmp")
+    assert {p.name for p in out.iterdir()} >= {
+        "A_literature",
+        "B_literature",
+        "index.html",
+        "summary.json",
+        "fig_compare_vg.png",
+        "fig_compare_vg.svg",
+        "fig_compare_lco.png",
+    }
+    for sub in ("A_literature", "B_literature"):  # each design's full report
+        assert (out / sub / "index.html").exists() and (out / sub / "summary.json").exists()
+    rows = {r["quantity"]: r for r in json.loads((out / "summary.json").read_text())["differences"]}
+    design = rows["cases.design.flutter_speed"]  # seed Table 2.2: medium against high stiffness
+    assert design["a"] == pytest.approx(74.81, abs=0.01) and design["b"] == pytest.approx(82.22, abs=0.01)
+    assert "cases.literature_low.flutter_speed" not in rows  # the literature cases are the same
+    page = (out / "index.html").read_text()
+    assert "http" not in page and 'href="A_literature/index.html"' in page
+    assert "cases.design.flutter_speed" in page and "+7.409 (+9.9 %)" in page
+
+
+def test_report_command_needs_one_design_or_a_pair(tmp_path, capsys):
+    lit = str(DESIGNS / "literature.toml")
+    assert main(["report", "--out", str(tmp_path / "r")]) == 2
+    assert main(["report", lit, "--compare", lit, lit, "--out", str(tmp_path / "r")]) == 2
+    assert "either DESIGN or --compare A B" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()

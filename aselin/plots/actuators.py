@@ -9,7 +9,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from aselin.plots.style import ACTUATORS, actuator_color, actuator_name, axes_or_new, finish, mode_color
+from aselin.plots.style import ACTUATORS, actuator_color, actuator_name, axes_or_new, case_color, finish
 
 if TYPE_CHECKING:
     from aselin.analysis.actuators import LoopResponse, RootLocus, StepResponse, StiffnessResult
@@ -32,11 +32,13 @@ def plot_stiffness(
     marks: dict[str, float] | None = None,
     title: str | None = None,
     by_actuator: bool = False,
+    variant_styles: tuple[str, ...] = ("--", ":", "-."),
 ) -> tuple[Figure, np.ndarray]:
     """Magnitude and phase of S = T/beta (or of the compliance beta/T = 1/S) against frequency.
 
     ``marks`` draws labelled vertical lines (name -> frequency [Hz]), e.g. the flutter frequency.
-    ``by_actuator``: variants ``"<actuator>, ..."`` take their actuator's colour, dashed.
+    ``by_actuator``: variants ``"<actuator>, ..."`` take their actuator's colour and, in turn, the
+    line styles ``variant_styles``.
     """
     fig, axes = _bode_axes(axes)
     f = result.frequency_hz
@@ -51,9 +53,10 @@ def plot_stiffness(
         elif by_actuator and base in ACTUATORS:
             variants[base] = variants.get(base, 0) + 1
             color, name = actuator_color(base), f"{actuator_name(base)}, {variant}"
-            style = ("--", ":", "-.")[(variants[base] - 1) % 3]
-        else:
-            color, name = mode_color(k + 1), label
+            style = variant_styles[(variants[base] - 1) % len(variant_styles)]
+        else:  # colours that no actuator uses, so the report's actuator colours keep their meaning
+            color = case_color(k - 1)
+            name = f"{actuator_name(base)}, {variant}" if base in ACTUATORS and variant else label
         axes[0].loglog(f, np.abs(value), color=color, ls=style, label=name)
         axes[1].semilogx(f, np.degrees(np.angle(value)), color=color, ls=style)
     for name, freq in (marks or {}).items():

@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from aselin.plots.style import finish, mode_color
+from aselin.plots.style import case_color, finish
 
 if TYPE_CHECKING:
     from aselin.analysis.damper import DamperResult
@@ -47,14 +47,14 @@ def plot_damper(
             d = np.concatenate([r.dampers, r.detail_dampers])
             order = np.argsort(d, kind="stable")
             shown = np.minimum(np.concatenate([r.flutter_speeds, r.detail_speeds]), r.v_max)[order]
-            ax.plot(d[order], shown, color=mode_color(k), marker=".", ms=4, lw=1.2, label=label)
+            ax.plot(d[order], shown, color=case_color(k), marker=".", ms=4, lw=1.2, label=label)
             if r.min_damper is not None and r.min_damper > 0:
                 ax.plot(
                     r.min_damper,
                     r.min_damper_flutter_speed,
                     "o",
                     mfc="none",
-                    mec=mode_color(k),
+                    mec=case_color(k),
                     ms=9,
                     label=f"minimum damper {r.min_damper:.4g} N m s/rad",
                 )
@@ -97,7 +97,7 @@ def plot_failure_responses(
     axes = axes[:, 0]
     for ax, group in zip(axes, responses, strict=True):
         for k, (r, label) in enumerate(zip(group, labels, strict=True)):
-            ax.plot(r.t, np.degrees(r.beta), color=mode_color(k), lw=1.0, label=label)
+            ax.plot(r.t, np.degrees(r.beta), color=case_color(k), lw=1.0, label=label)
         finish(ax, "", "control rotation β [deg]", f"V = {group[0].speed:.2f} m/s")
     axes[-1].set_xlabel("time t [s]")
     axes[0].legend(fontsize=8, loc="upper right")

@@ -69,7 +69,7 @@ def plot_vg(result: FlutterResult, ax: Axes | None = None) -> tuple[Figure, Axes
     zeta = result.damping
     oscillatory = result.modes.imag != 0
     for p in range(result.n_modes):
-        color = mode_color(p)
+        color = mode_color(result.mode_labels, p)
         ax.plot(result.speed, np.where(oscillatory[:, p], zeta[:, p], np.nan), color=color, label=_mode_name(result, p))
         if not oscillatory[:, p].all():
             ax.plot(result.speed, np.where(oscillatory[:, p], np.nan, zeta[:, p]), color=color, ls=":", lw=1.0)
@@ -89,7 +89,12 @@ def plot_vf(result: FlutterResult, ax: Axes | None = None) -> tuple[Figure, Axes
     """Damped frequency of each tracked mode against airspeed."""
     fig, ax = axes_or_new(ax)
     for p in range(result.n_modes):
-        ax.plot(result.speed, result.frequency_hz[:, p], color=mode_color(p), label=_mode_name(result, p))
+        ax.plot(
+            result.speed,
+            result.frequency_hz[:, p],
+            color=mode_color(result.mode_labels, p),
+            label=_mode_name(result, p),
+        )
     _mark_instabilities(result, ax)
     ax.set_ylim(bottom=0.0)
     finish(ax, SPEED_LABEL, "frequency f [Hz]", f"V-f: {result.title}" if result.title else None)
@@ -109,11 +114,35 @@ def plot_vf_vg(result: FlutterResult) -> tuple[Figure, np.ndarray]:
     return fig, axes
 
 
+_MODE_STYLES = {"bending": "-", "torsion": "--", "control": ":"}
+
+
+def _wing_modes(result: FlutterResult) -> list[int] | None:
+    """Indices of the wing's modes when the model also has actuator modes (current loop,
+    drive-train mode), whose roots lie far out and would squash the wing's; else None."""
+    wing = [p for p in range(result.n_modes) if result.mode_labels[p] in _MODE_STYLES]
+    return wing if wing and len(wing) < result.n_modes else None
+
+
+def _note_framed(ax: Axes, top: bool = False) -> None:
+    ax.text(
+        0.01,
+        0.99 if top else 0.01,
+        "framed on the wing's modes; actuator roots may lie outside",
+        transform=ax.transAxes,
+        va="top" if top else "bottom",
+        fontsize=8,
+        color="0.3",
+    )
+
+
 def plot_real_part(result: FlutterResult, ax: Axes | None = None) -> tuple[Figure, Axes]:
     """Real part of every eigenvalue (all modes, real roots included) against airspeed."""
     fig, ax = axes_or_new(ax)
     for p in range(result.n_modes):
-        ax.plot(result.speed, result.modes[:, p].real, color=mode_color(p), label=_mode_name(result, p))
+        ax.plot(
+            result.speed, result.modes[:, p].real, color=mode_color(result.mode_labels, p), label=_mode_name(result, p)
+        )
     # Real roots that are conjugate partners of no physical mode (after a pair splits).
     partners = result.eigenvalues[:, result.n_modes :]
     real_partner = np.where(partners.imag == 0, partners.real, np.nan)
@@ -124,6 +153,13 @@ def plot_real_part(result: FlutterResult, ax: Axes | None = None) -> tuple[Figur
             label = None
     ax.axhline(0.0, color="0.3", lw=0.8)
     _mark_instabilities(result, ax)
+    wing = _wing_modes(result)
+    if wing is not None:
+        re_w = result.modes[:, wing].real
+        low, high = min(float(re_w.min()), -1.0), max(float(re_w.max()), 0.0)
+        span = high - low
+        ax.set_ylim(low - 0.15 * span, high + 0.15 * span)
+        _note_framed(ax)
     finish(ax, SPEED_LABEL, "Re λ [1/s]", f"Real part of the poles: {result.title}" if result.title else None)
     ax.legend(fontsize=8, loc="best")
     return fig, ax
@@ -143,54 +179,62 @@ def plot_root_locus(result: FlutterResult, ax: Axes | None = None) -> tuple[Figu
             xytext=(4, 4),
             textcoords="offset points",
             fontsize=8,
-            color=mode_color(p),
+            color=mode_color(result.mode_labels, p),
         )
     ax.axvline(0.0, color="0.3", lw=0.8)
-    wing = [p for p in range(result.n_modes) if result.mode_labels[p] in _MODE_STYLES]
-    if wing and len(wing) < result.n_modes:
-        # Actuator roots (current loop, drive-train mode) lie far out: frame the wing's modes.
+    wing = _wing_modes(result)
+    if wing is not None:
         lam_w = result.eigenvalues[:, wing]
         re_min, im_max = min(float(lam_w.real.min()), -1.0), float(np.abs(lam_w.imag).max())
         re_max = max(float(lam_w.real.max()), 0.0)
         span = re_max - re_min
         ax.set_xlim(re_min - 0.1 * span, re_max + 0.1 * span)
         ax.set_ylim(-0.05 * im_max, 1.15 * im_max)
-        ax.text(
-            0.01,
-            0.01,
-            "framed on the wing's modes; actuator roots may lie outside",
-            transform=ax.transAxes,
-            fontsize=8,
-            color="0.3",
-        )
+        _note_framed(ax, top=True)
     fig.colorbar(points, ax=ax, label=SPEED_LABEL)
     finish(ax, "Re λ [1/s]", "Im λ [rad/s]", f"Root locus against airspeed: {result.title}" if result.title else None)
     return fig, ax
 
 
-_MODE_STYLES = {"bending": "-", "torsion": "--", "control": ":"}
-
-
 def plot_actuator_comparison(
-    results: Sequence[tuple[str, FlutterResult]], quantity: str = "damping", *, title: str | None = None
+    results: Sequence[tuple[str, FlutterResult]],
+    quantity: str = "damping",
+    *,
+    title: str | None = None,
+    colors: Sequence[str] | None = None,
+    ax: Axes | None = None,
 ) -> tuple[Figure, Axes]:
     """Damping ratio (or frequency) of the wing's modes against airspeed, one colour per actuator.
 
     ``results`` pairs an actuator label ("spring", "ema", "sha") with its sweep; actuator-only
     modes (current loop, valve) are left out, the wing's are drawn with a line style per
-    dominant coordinate.
+    dominant coordinate. ``colors``: one per result, the labels then being taken as they are
+    (to compare designs rather than actuators).
     """
-    fig, ax = axes_or_new(ax=None, figsize=(7.5, 4.8))
-    for label, r in results:
-        color = actuator_color(label)
-        values = r.damping if quantity == "damping" else r.frequency_hz
+    fig, ax = axes_or_new(ax, figsize=(7.5, 4.8))
+
+    def look(k: int, label: str) -> tuple[str, str]:
+        return (colors[k], label) if colors is not None else (actuator_color(label), actuator_name(label))
+
+    for k, (label, r) in enumerate(results):
+        color = look(k, label)[0]
+        # Where a root is real (after divergence) its damping ratio is +-1 and carries no flutter
+        # information: left out, as the frequency there is zero.
+        values = np.where(r.modes.imag != 0, r.damping, np.nan) if quantity == "damping" else r.frequency_hz
         for p, mode in enumerate(r.mode_labels):
             if mode not in _MODE_STYLES:
                 continue
             ax.plot(r.speed, values[:, p], color=color, ls=_MODE_STYLES[mode], lw=1.2)
         if r.flutter is not None:
             ax.axvline(r.flutter.speed, color=color, lw=0.8, alpha=0.6)
-    handles = [Line2D([], [], color=actuator_color(lbl), label=actuator_name(lbl)) for lbl, _ in results]
+
+    def legend_name(k: int, label: str, r: FlutterResult) -> str:
+        flutter = "no flutter" if r.flutter is None else f"flutter {r.flutter.speed:.1f} m/s"
+        return f"{look(k, label)[1]}: {flutter}"
+
+    handles = [
+        Line2D([], [], color=look(k, lbl)[0], label=legend_name(k, lbl, r)) for k, (lbl, r) in enumerate(results)
+    ]
     handles += [Line2D([], [], color="0.3", ls=ls, label=m) for m, ls in _MODE_STYLES.items()]
     if quantity == "damping":
         ax.axhline(0.0, color="0.3", lw=0.8)

@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from aselin.plots.style import axes_or_new, finish, mode_color
+from aselin.plots.style import actuator_name, axes_or_new, case_color, finish
 
 if TYPE_CHECKING:
     from aselin.analysis.gust import GustResponse, Spectrum
@@ -35,12 +35,14 @@ def plot_gust_responses(
     for k, r in enumerate(responses):
         label = labels[k] if labels else f"V = {r.speed:.1f} m/s"
         for ax, (name, _, scale) in zip(axes, _ROWS, strict=True):
-            ax.plot(r.t, getattr(r, name) * scale, color=mode_color(k), lw=1.0, label=label)
+            ax.plot(r.t, getattr(r, name) * scale, color=case_color(k), lw=1.0, label=label)
     for ax, (_, ylabel, _) in zip(axes, _ROWS, strict=True):
         finish(ax, "", ylabel)
     axes[-1].set_xlabel("time t [s]")
     r0 = responses[0]
-    axes[0].set_title(title or f"1-cosine gust w_0 = {r0.amplitude:g} m/s, L_g = {r0.length:g} m ({r0.actuator} hinge)")
+    axes[0].set_title(
+        title or f"1-cosine gust w_0 = {r0.amplitude:g} m/s, L_g = {r0.length:g} m ({actuator_name(r0.actuator)} hinge)"
+    )
     axes[0].legend(fontsize=8, loc="upper right")
     return fig, axes
 
@@ -59,7 +61,7 @@ def plot_spectra(
     fig, ax = axes_or_new(ax)
     for k, s in enumerate(spectra):
         keep = s.frequency_hz <= f_max
-        ax.plot(s.frequency_hz[keep], s.amplitude[keep] * scale, color=mode_color(k), lw=1.0, label=s.label)
+        ax.plot(s.frequency_hz[keep], s.amplitude[keep] * scale, color=case_color(k), lw=1.0, label=s.label)
     finish(ax, "frequency f [Hz]", f"amplitude [{unit}]", title)
     ax.set_xlim(0, f_max)
     if log:  # harmonics decades below the fundamental

@@ -15,12 +15,20 @@ if TYPE_CHECKING:
 
 
 def plot_lco(
-    result: LcoResult, ax: Axes | None = None, *, validation: LcoValidation | None = None, title: str | None = None
+    result: LcoResult,
+    ax: Axes | None = None,
+    *,
+    validation: LcoValidation | None = None,
+    title: str | None = None,
+    color: str | None = None,
+    name: str | None = None,
 ) -> tuple[Figure, Axes]:
     """Amplitude ratio A/delta of every DF branch against airspeed: stable solid, unstable dashed;
-    simulated settled cycles as markers; the linear flutter speed as a vertical line."""
+    simulated settled cycles as markers; the linear flutter speed as a vertical line.
+    ``color`` and ``name`` (in the legend) tell one design from another on shared axes."""
     fig, ax = axes_or_new(ax)
-    color = actuator_color(result.actuator)
+    color = actuator_color(result.actuator) if color is None else color
+    prefix = f"{name}: " if name else ""
     shown = {True: False, False: False}
     for branch in result.branches:
         pts = [result.points[i] for i in branch]
@@ -31,7 +39,7 @@ def plot_lco(
             color=color,
             ls="-" if stable else "--",
             marker="." if len(pts) == 1 else None,
-            label=None if shown[stable] else f"DF, {'stable' if stable else 'unstable'} LCO",
+            label=None if shown[stable] else f"{prefix}DF, {'stable' if stable else 'unstable'} LCO",
         )
         shown[stable] = True
     if validation is not None:
@@ -54,12 +62,12 @@ def plot_lco(
                 label="simulation: no settled cycle",
             )
     if result.linear_flutter_speed is not None:
-        ax.axvline(result.linear_flutter_speed, color="0.2", ls=":", lw=1.0)
+        ax.axvline(result.linear_flutter_speed, color="0.2" if name is None else color, ls=":", lw=1.0)
         ax.annotate(
-            f"linear flutter {result.linear_flutter_speed:.1f} m/s",
+            f"{prefix}linear flutter {result.linear_flutter_speed:.1f} m/s",
             (result.linear_flutter_speed, 1.0),
             xycoords=("data", "axes fraction"),
-            xytext=(-4, -12),
+            xytext=(-4, -12 * (1 + len(ax.texts))),  # stacked below any earlier design's
             textcoords="offset points",
             ha="right",
             fontsize=8,

@@ -6,13 +6,31 @@ import matplotlib.pyplot as plt
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-MODE_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:gray")
+# One colour per physical mode in every V-g, V-f and root-locus figure, whatever the model (the
+# binary wing, the wing with a spring, with an EMA or an SHA); the actuator's own modes (current
+# loop, drive train, valve) take the others in turn.
+WING_MODE_COLORS = {"bending": "tab:blue", "torsion": "tab:orange", "control": "tab:green"}
+MODE_COLORS = ("tab:brown", "tab:pink", "tab:gray", "tab:olive", "tab:cyan", "tab:purple")
 FLUTTER_COLOR = "black"
 DIVERGENCE_COLOR = "tab:red"
 
 
-def mode_color(index: int) -> str:
-    return MODE_COLORS[index % len(MODE_COLORS)]
+def mode_color(labels: tuple[str, ...], index: int) -> str:
+    """The colour of mode ``index`` of a model whose modes are ``labels`` (dominant coordinates);
+    a wing label's colour goes to the first mode bearing it only."""
+    first = [labels.index(label) == k and label in WING_MODE_COLORS for k, label in enumerate(labels)]
+    if first[index]:
+        return WING_MODE_COLORS[labels[index]]
+    return MODE_COLORS[(index - sum(first[:index])) % len(MODE_COLORS)]
+
+
+# Lines that are cases of one actuator (speeds, gaps, dampers, amplitudes) take these colours,
+# none of which is an actuator's (ACTUATORS below), so that blue always reads "EMA".
+CASE_COLORS = ("tab:orange", "tab:brown", "tab:olive", "tab:pink", "tab:gray")
+
+
+def case_color(index: int) -> str:
+    return CASE_COLORS[index % len(CASE_COLORS)]
 
 
 def axes_or_new(ax: Axes | None, figsize: tuple[float, float] = (7.0, 4.2)) -> tuple[Figure, Axes]:
