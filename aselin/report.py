@@ -187,6 +187,8 @@ def _literature_section(design: Design, out: Path, progress: Callable[[str], Non
                 "speed where a damping curve crosses zero from above; dotted stretches are real roots "
                 "(overdamped, or divergent past the divergence speed).",
             )
+        if design.gust is not None:
+            _literature_gusts(design, cases, section, out, progress)
     binary = design.without_control_surface()
     variants = (
         ("binary_no_aero_damping", "no aerodynamic damping", {"aero.aerodynamic_damping": False}, "4"),
@@ -205,6 +207,56 @@ def _literature_section(design: Design, out: Path, progress: Callable[[str], Non
         )
     section.tables.append(_flutter_table(cases))
     return section, cases
+
+
+LITERATURE_GUST_FRACTION = 0.9  # figs. 2.6-2.8: at this fraction of the lowest of the three flutter speeds
+
+
+def _literature_gusts(
+    design: Design, cases: list[_Case], section: _Section, out: Path, progress: Callable[[str], None]
+) -> None:
+    """Seed figs. 2.6-2.9: the literature model's gust response with each control stiffness at one
+    speed where all three are stable, and with the high stiffness at its own flutter speed."""
+    progress("  gust responses of the literature model")
+    results = {c.key.removeprefix("literature_"): c.result for c in cases}
+    flutter = {level: results[level].flutter_speed for level in CONTROL_STIFFNESS}
+    if any(v is None for v in flutter.values()):
+        return
+    speed = LITERATURE_GUST_FRACTION * min(flutter.values())
+    variants = {
+        level: design.with_values({"control_surface.stiffness_per_span": k}) for level, k in CONTROL_STIFFNESS.items()
+    }
+    responses = [gust_response(variants[level], speed, actuator="spring", t_end=4.0) for level in CONTROL_STIFFNESS]
+    labels = [
+        f"k_β = {_stiffness(k)} N m/rad/m (flutter {flutter[level]:.1f} m/s)" for level, k in CONTROL_STIFFNESS.items()
+    ]
+    g = design.gust
+    section.add_figure(
+        plot_gust_responses(
+            responses, labels=labels, title=f"Literature model, gust w_0 = {g.amplitude:g} m/s at V = {speed:.1f} m/s"
+        )[0],
+        out,
+        "fig_2_6_2_8_literature_gust.png",
+        f"Seed figs. 2.6–2.8: tip deflection, tip twist and control rotation of the literature model after the "
+        f"{g.amplitude:g} m/s, {g.length:g} m 1-cosine gust with low, medium and high control stiffness, all at "
+        f"V = {speed:.1f} m/s ({LITERATURE_GUST_FRACTION:g} × the lowest of their flutter speeds, so that all three "
+        "are stable and can be compared). The softer the hinge, the larger the control rotation and the slower "
+        "the response dies out: the low stiffness is nearest its flutter speed.",
+    )
+    high = flutter["high"]
+    at_flutter = gust_response(variants["high"], high, actuator="spring", t_end=8.0)
+    section.add_figure(
+        plot_gust_responses(
+            [at_flutter],
+            labels=[f"k_β = {_stiffness(CONTROL_STIFFNESS['high'])} N m/rad/m at V_f = {high:.2f} m/s"],
+            title=f"Literature model at its flutter speed, gust w_0 = {g.amplitude:g} m/s",
+        )[0],
+        out,
+        "fig_2_9_literature_gust_flutter.png",
+        f"Seed fig. 2.9: the literature model with high control stiffness after the gust at its flutter speed "
+        f"{high:.2f} m/s: once the other modes have died out the flutter mode neither grows nor decays, a "
+        f"sustained oscillation at {results['high'].flutter_frequency_hz:.2f} Hz, the flutter frequency.",
+    )
 
 
 def _gains_table(loops: LoopDesign, sha_bandwidth_hz: float | None) -> str:
@@ -487,6 +539,7 @@ def _actuator_section(
 
 GUST_SPEEDS = (0.8, 0.97, 1.03)  # fractions of the flutter speed: below, near and above
 FFT_SPEEDS = (0.4, 0.7, 0.9, 0.97)
+GUST_BY_ACTUATOR_FRACTION = 0.97  # figs. 4.35-4.43: the hinges compared near the lowest of their flutter speeds
 
 
 def _flutter_table_with_margin(cases: list[_Case], dive_speed: float | None) -> str:
@@ -600,6 +653,29 @@ def _flutter_section(design: Design, out: Path, progress: Callable[[str], None])
             "fig_4_16_fft_z.png",
             "FFT of the tip deflection z after the gust at several speeds: the peak of the flutter mode "
             "sharpens and grows as its damping falls towards V_f.",
+        )
+    speeds = [r.flutter_speed for _, r in comparison if r.flutter_speed is not None]
+    if design.gust is not None and len(comparison) > 1 and speeds:
+        progress("  gust responses by actuator")
+        speed = GUST_BY_ACTUATOR_FRACTION * min(speeds)
+        responses = [gust_response(design, speed, actuator=k, t_end=4.0) for k, _ in comparison]
+        section.add_figure(
+            plot_gust_responses(
+                responses,
+                labels=[
+                    f"{actuator_name(k)}: "
+                    + ("no flutter" if r.flutter_speed is None else f"flutter {r.flutter_speed:.1f} m/s")
+                    for k, r in comparison
+                ],
+                title=f"Design gust at V = {speed:.1f} m/s by actuator",
+                by_actuator=True,
+            )[0],
+            out,
+            "fig_4_35_4_43_gust_by_actuator.png",
+            "Seed figs. 4.35–4.36 and 4.39–4.43: tip deflection, tip twist and control rotation after the design "
+            f"gust with each hinge (colour), all at V = {speed:.1f} m/s ({GUST_BY_ACTUATOR_FRACTION:g} × the lowest "
+            "of their flutter speeds): the hinge nearest its flutter speed rings longest. Bending and twist differ "
+            "less between the hinges than the control rotation, which follows each hinge's dynamic stiffness.",
         )
     return section, cases
 

@@ -139,6 +139,9 @@ ASE_FIGURES = {
     "fig_4_39_frequency_by_actuator.png",
     "fig_4_12_gust_responses.png",
     "fig_4_16_fft_z.png",
+    "fig_4_35_4_43_gust_by_actuator.png",
+    "fig_2_6_2_8_literature_gust.png",  # the literature model needs the baseline's [gust]
+    "fig_2_9_literature_gust_flutter.png",
 }
 
 EXPECTED_FIGURES = {

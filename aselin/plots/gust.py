@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from aselin.plots.style import actuator_name, axes_or_new, case_color, finish
+from aselin.plots.style import actuator_color, actuator_name, axes_or_new, case_color, finish
 
 if TYPE_CHECKING:
     from aselin.analysis.gust import GustResponse, Spectrum
@@ -25,17 +25,24 @@ _ROWS = (
 
 
 def plot_gust_responses(
-    responses: Sequence[GustResponse], axes=None, *, labels: Sequence[str] | None = None, title: str | None = None
+    responses: Sequence[GustResponse],
+    axes=None,
+    *,
+    labels: Sequence[str] | None = None,
+    title: str | None = None,
+    by_actuator: bool = False,
 ) -> tuple[Figure, np.ndarray]:
-    """z, theta and beta after the gust, one line per response."""
+    """z, theta and beta after the gust, one line per response; ``by_actuator``: the responses
+    are of different actuators, each drawn in its colour (else they are cases of one)."""
     if axes is None:
         fig, axes = plt.subplots(3, 1, figsize=(7.5, 8.0), sharex=True, layout="constrained")
     else:
         fig = axes[0].figure
     for k, r in enumerate(responses):
         label = labels[k] if labels else f"V = {r.speed:.1f} m/s"
+        color = actuator_color(r.actuator) if by_actuator else case_color(k)
         for ax, (name, _, scale) in zip(axes, _ROWS, strict=True):
-            ax.plot(r.t, getattr(r, name) * scale, color=case_color(k), lw=1.0, label=label)
+            ax.plot(r.t, getattr(r, name) * scale, color=color, lw=1.0, label=label)
     for ax, (_, ylabel, _) in zip(axes, _ROWS, strict=True):
         finish(ax, "", ylabel)
     axes[-1].set_xlabel("time t [s]")
