@@ -30,6 +30,7 @@ lint: $(STAMP)
 
 benchmark: $(STAMP)
 	$(BIN)/python benchmarks/sweep_benchmark.py
+	$(BIN)/python benchmarks/lco_benchmark.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

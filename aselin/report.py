@@ -34,10 +34,10 @@ from aselin.analysis.damper import critical_speed, damper_design
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
 from aselin.analysis.gust import amplitude_spectrum, gust_response
 from aselin.analysis.loops import LoopDesign, design_loops
-from aselin.analysis.validation import flutter_branch_onset, gust_onsets, validate_lco
+from aselin.analysis.validation import GustOnset, flutter_branch_onset, gust_onsets, validate_lco
 from aselin.design import Design
 from aselin.plots.actuators import plot_stiffness
-from aselin.plots.damper import failure_label, plot_damper, plot_failure_responses
+from aselin.plots.damper import failure_label, plot_damper
 from aselin.plots.flutter import (
     plot_actuator_comparison,
     plot_real_part,
@@ -46,9 +46,9 @@ from aselin.plots.flutter import (
     plot_vf_vg,
     plot_vg,
 )
-from aselin.plots.gust import plot_gust_responses, plot_limited_response, plot_spectra
+from aselin.plots.gust import plot_beta_panels, plot_gust_responses, plot_limited_response, plot_spectra
 from aselin.plots.style import actuator_name
-from aselin.sim.freeplay import simulate_freeplay
+from aselin.sim.freeplay import NonlinearResponse, simulate_freeplay
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -845,7 +845,64 @@ def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]
                 "FFT of the tip deflection after the gust (from 3 s on) for several gaps: the cycle's frequency "
                 "and its harmonics (the freeplay's odd harmonics appear at 3f).",
             )
+            _freeplay_speeds_figures(design, section, out, linear, onsets[1])
     return section, summary
+
+
+FREEPLAY_GUST_SPEEDS = (0.45, 0.75, 0.97)  # fractions of the linear flutter speed: below the onset, in the LCO range
+FREEPLAY_GUST_T_END = 40.0  # [s]: near V_f the flutter-mode transient takes ~30 s to decay onto the cycle
+FREEPLAY_SPECTRUM_WINDOW = 10.0  # [s]: the settled end of those responses, for their spectra
+
+
+def _freeplay_speeds_figures(design: Design, section: _Section, out: Path, linear: float, onset: GustOnset) -> None:
+    """Seed figs. 4.25-4.34: one gap, the design gust at several speeds, and the spectra."""
+    gap = onset.gap_deg
+    with_gap = design.with_values({"freeplay.gap_deg": gap})
+    speeds = [f * linear for f in FREEPLAY_GUST_SPEEDS]
+    responses = [
+        simulate_freeplay(with_gap, v, gust_amplitude=design.gust.amplitude, t_end=FREEPLAY_GUST_T_END) for v in speeds
+    ]
+    labels = [f"V = {v:.1f} m/s ({f:g} V_f)" for v, f in zip(speeds, FREEPLAY_GUST_SPEEDS, strict=True)]
+
+    def cycle(r: NonlinearResponse) -> str:
+        if r.lco.amplitude_ratio < 1.0:  # back inside the gap: no contact, no cycle
+            return "dies out"
+        if not r.lco.settled:
+            return "not settled"
+        return f"A/δ = {r.lco.amplitude_ratio:.2f} at {r.lco.frequency_hz:.2f} Hz"
+
+    cycles = "; ".join(f"{v:.1f} m/s: {cycle(r)}" for v, r in zip(speeds, responses, strict=True))
+    kind = actuator_name(design.actuator)
+    section.add_figure(
+        plot_beta_panels(
+            [[r] for r in responses],
+            [f"{gap:g}° of freeplay"],
+            title=f"Design gust with {gap:g}° of freeplay at several speeds, {kind} hinge",
+        )[0],
+        out,
+        "fig_4_25_4_34_freeplay_gust_by_speed.png",
+        f"Seed figs. 4.25–4.34: the design gust with {gap:g}° of freeplay at "
+        f"{', '.join(f'{f:g}' for f in FREEPLAY_GUST_SPEEDS)} "
+        f"× the linear flutter speed V_f = {linear:.1f} m/s. Below the onset of Table 4.1 "
+        f"({_speed(onset.simulated_speed)} m/s for this gap) the response dies out as in the linear model; above it "
+        "a limit cycle settles; near V_f the lightly damped flutter mode takes tens of seconds to decay onto it. "
+        f"Settled cycles (as aselin simulate --nonlinear extracts them): {cycles}.",
+    )
+    late = [r.t > r.t[-1] - FREEPLAY_SPECTRUM_WINDOW for r in responses]
+    spectra = [amplitude_spectrum(r.t[m], r.beta[m], lbl) for r, m, lbl in zip(responses, late, labels, strict=True)]
+    section.add_figure(
+        plot_spectra(
+            spectra,
+            unit="deg",
+            scale=np.degrees(1.0),
+            log=True,
+            title=f"Spectrum of the control rotation, {gap:g}° of freeplay, several speeds",
+        )[0],
+        out,
+        "fig_4_37_freeplay_fft_beta_by_speed.png",
+        f"FFT of the control rotation over the last {FREEPLAY_SPECTRUM_WINDOW:g} s at the same speeds: the settled "
+        "cycle's frequency and the freeplay's odd harmonics (3f, 5f), decades below it.",
+    )
 
 
 # Failure cases of the report: (mode, windings short-circuited, what holds the surface, why considered)
@@ -954,9 +1011,7 @@ def _failure_section(design: Design, out: Path, progress: Callable[[str], None])
             for d, ratio in zip(dampers, FAILURE_DAMPER_RATIOS, strict=True)
         ]
         section.add_figure(
-            plot_failure_responses(
-                responses, labels, title=f"Failed EMA ({failure_label(design_result)}), design gust"
-            )[0],
+            plot_beta_panels(responses, labels, title=f"Failed EMA ({failure_label(design_result)}), design gust")[0],
             out,
             "fig_4_50_failure_gust_beta.png",
             "Seed figs. 4.50–4.54: control rotation after the design gust with the EMA failed, for dampers of "

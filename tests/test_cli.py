@@ -131,6 +131,8 @@ ASE_FIGURES = {
     "fig_lco_sha.png",
     "fig_4_21_freeplay_gust_responses.png",
     "fig_4_35_freeplay_fft_z.png",
+    "fig_4_25_4_34_freeplay_gust_by_speed.png",
+    "fig_4_37_freeplay_fft_beta_by_speed.png",
     "fig_ema_limits.png",
     "fig_4_47_damper_flutter_speed.png",
     "fig_4_50_failure_gust_beta.png",

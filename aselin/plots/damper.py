@@ -13,7 +13,6 @@ from aselin.plots.style import case_color, finish
 
 if TYPE_CHECKING:
     from aselin.analysis.damper import DamperResult
-    from aselin.analysis.gust import GustResponse
 
 
 def failure_label(result: DamperResult) -> str:
@@ -80,27 +79,4 @@ def plot_damper(
     axes[1].set_ylim(0.85 * required, 1.15 * required)
     axes[1].set_title("zoom on the requirement")
     axes[0].legend(fontsize=8, loc="lower right")
-    return fig, axes
-
-
-def plot_failure_responses(
-    responses: Sequence[Sequence[GustResponse]],
-    labels: Sequence[str],
-    *,
-    title: str | None = None,
-) -> tuple[Figure, np.ndarray]:
-    """Surface rotation after the gust, one panel per airspeed (``responses[i]`` all at one
-    speed), one line per damper (``labels``)."""
-    fig, axes = plt.subplots(
-        len(responses), 1, figsize=(7.5, 2.6 * len(responses) + 0.6), sharex=True, layout="constrained", squeeze=False
-    )
-    axes = axes[:, 0]
-    for ax, group in zip(axes, responses, strict=True):
-        for k, (r, label) in enumerate(zip(group, labels, strict=True)):
-            ax.plot(r.t, np.degrees(r.beta), color=case_color(k), lw=1.0, label=label)
-        finish(ax, "", "control rotation β [deg]", f"V = {group[0].speed:.2f} m/s")
-    axes[-1].set_xlabel("time t [s]")
-    axes[0].legend(fontsize=8, loc="upper right")
-    if title:
-        fig.suptitle(title)
     return fig, axes

@@ -103,3 +103,26 @@ def plot_limited_response(
     axes[0].legend(fontsize=8, loc="upper right")
     axes[1].legend(fontsize=8, loc="upper right")
     return fig, axes
+
+
+def plot_beta_panels(
+    responses: Sequence[Sequence[GustResponse | NonlinearResponse]],
+    labels: Sequence[str],
+    *,
+    title: str | None = None,
+) -> tuple[Figure, np.ndarray]:
+    """Surface rotation after the gust, one panel per airspeed (``responses[i]`` all at one
+    speed), one line per case (``labels``: dampers, gaps)."""
+    fig, axes = plt.subplots(
+        len(responses), 1, figsize=(7.5, 2.6 * len(responses) + 0.6), sharex=True, layout="constrained", squeeze=False
+    )
+    axes = axes[:, 0]
+    for ax, group in zip(axes, responses, strict=True):
+        for k, (r, label) in enumerate(zip(group, labels, strict=True)):
+            ax.plot(r.t, np.degrees(r.beta), color=case_color(k), lw=1.0, label=label)
+        finish(ax, "", "control rotation β [deg]", f"V = {group[0].speed:.2f} m/s")
+    axes[-1].set_xlabel("time t [s]")
+    axes[0].legend(fontsize=8, loc="upper right")
+    if title:
+        fig.suptitle(title)
+    return fig, axes
