@@ -46,7 +46,13 @@ from aselin.plots.flutter import (
     plot_vf_vg,
     plot_vg,
 )
-from aselin.plots.gust import plot_beta_panels, plot_gust_responses, plot_limited_response, plot_spectra
+from aselin.plots.gust import (
+    plot_beta_panels,
+    plot_beta_spectra,
+    plot_gust_responses,
+    plot_limited_response,
+    plot_spectra,
+)
 from aselin.plots.style import actuator_name
 from aselin.sim.freeplay import NonlinearResponse, simulate_freeplay
 
@@ -758,13 +764,10 @@ def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]
             late = r.t >= 8.0  # 32 whole periods after the transient
             spectra.append(amplitude_spectrum(r.t[late], r.beta[late], f"command amplitude {ratio:g} δ"))
         section.add_figure(
-            plot_spectra(
+            plot_beta_spectra(
                 spectra,
-                unit="deg",
-                scale=np.degrees(1.0),
-                log=True,
-                f_max=25.0,
                 title=f"Surface rotation under a {SINE_HZ:g} Hz command, {gap:g}° freeplay, wing at rest",
+                f_max=25.0,
             )[0],
             out,
             "fig_3_26_sine_fft.png",
@@ -891,13 +894,7 @@ def _freeplay_speeds_figures(design: Design, section: _Section, out: Path, linea
     late = [r.t > r.t[-1] - FREEPLAY_SPECTRUM_WINDOW for r in responses]
     spectra = [amplitude_spectrum(r.t[m], r.beta[m], lbl) for r, m, lbl in zip(responses, late, labels, strict=True)]
     section.add_figure(
-        plot_spectra(
-            spectra,
-            unit="deg",
-            scale=np.degrees(1.0),
-            log=True,
-            title=f"Spectrum of the control rotation, {gap:g}° of freeplay, several speeds",
-        )[0],
+        plot_beta_spectra(spectra, title=f"Spectrum of the control rotation, {gap:g}° of freeplay, several speeds")[0],
         out,
         "fig_4_37_freeplay_fft_beta_by_speed.png",
         f"FFT of the control rotation over the last {FREEPLAY_SPECTRUM_WINDOW:g} s at the same speeds: the settled "
@@ -1026,13 +1023,7 @@ def _failure_section(design: Design, out: Path, progress: Callable[[str], None])
             amplitude_spectrum(r.t[m], r.beta[m], label) for r, m, label in zip(responses[1], late, labels, strict=True)
         ]
         section.add_figure(
-            plot_spectra(
-                spectra,
-                unit="deg",
-                scale=np.degrees(1.0),
-                log=True,
-                title=f"Control rotation at {required:.2f} m/s, failed EMA",
-            )[0],
+            plot_beta_spectra(spectra, title=f"Control rotation at {required:.2f} m/s, failed EMA")[0],
             out,
             "fig_4_52_failure_fft.png",
             "FFT of the control rotation after the gust (from 2 s on) at 1.15 V_D for the three damper ratios: the "
