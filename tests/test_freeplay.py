@@ -11,7 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from aselin import gust_response, load_design
-from aselin.analysis.lco import lco_analysis
+from aselin.analysis.lco import axis_crossings, bialternate_sum, lco_analysis
 from aselin.cli import main
 from aselin.models.ase import ase_airspeed_model
 from aselin.models.freeplay import FreeplayNonlinearity, deadzone, deadzone_gain, gain_amplitude
@@ -64,6 +64,43 @@ def test_python_control_uses_the_nonlinearity():
     amplitudes = np.radians([0.1, 0.3, 1.0])
     expected = [f.describing_function(a) for a in amplitudes]
     np.testing.assert_allclose(control.describing_function(f, amplitudes), expected, rtol=1e-12)
+
+
+@given(st.integers(2, 8), st.integers(0, 2**32 - 1))
+def test_bialternate_sum_has_the_pairwise_sums_of_the_eigenvalues(n, seed):
+    from scipy.optimize import linear_sum_assignment
+
+    a = np.random.default_rng(seed).normal(size=(n, n))
+    lam = np.linalg.eigvals(a)
+    sums = np.array([lam[i] + lam[j] for i in range(n) for j in range(i)])
+    got = np.linalg.eigvals(bialternate_sum(a))
+    cost = np.abs(sums[:, None] - got[None, :])
+    rows, cols = linear_sum_assignment(cost)
+    assert cost[rows, cols].max() < 1e-9 * max(1.0, np.abs(lam).max())
+
+
+def _unstable_count(a: np.ndarray) -> int:
+    return int(np.count_nonzero(np.linalg.eigvals(a).real > 0))
+
+
+@pytest.mark.parametrize("actuator", ["spring", "ema", "sha"])
+def test_axis_crossings_are_every_change_of_stability_in_the_gain(baseline, actuator):
+    """Against brute force on a fine grid of N: at 38.6 m/s the EMA's stable and unstable
+    branches are 0.011 apart in N, closer than the 100-point grid the DF once used."""
+    free = ase_airspeed_model(baseline, actuator, contact=0.0)
+    held = ase_airspeed_model(baseline, actuator, contact=1.0)
+    for speed in (38.586, 56.0, 75.0):
+        a0, a1 = free.state_matrix(speed), held.state_matrix(speed)
+        crossings = axis_crossings(a0, a1)
+        grid = np.linspace(1e-5, 1 - 1e-5, 4000)
+        counts = np.array([_unstable_count((1 - n) * a0 + n * a1) for n in grid])
+        changes = grid[np.flatnonzero(np.diff(counts))]
+        assert len(crossings) == len(changes)
+        for (gain, root, _, destabilising), n in zip(crossings, changes, strict=True):
+            assert n <= gain <= n + grid[1] - grid[0]
+            assert abs(root.real) < 1e-8 * abs(root)
+            before, after = (_unstable_count((1 - g) * a0 + g * a1) for g in (gain - 1e-6, gain + 1e-6))
+            assert (after - before) == (2 if destabilising else -2)  # a complex pair crosses
 
 
 def test_lco_amplitudes_scale_with_the_gap(literature):

@@ -6,17 +6,28 @@ An LCO at speed V is a gain N* in (0, 1) at which a mode of A(V, N*) sits on the
 its amplitude ratio is A/delta = N^-1(N*), its frequency that mode's. It is stable when a larger
 amplitude (N closer to 1) damps the mode and a smaller one does not. Freeplay without preload
 is homogeneous: the ratios hold for every gap.
+
+Every such N* is found at once, with no grid in N to miss two close crossings (the fold where
+the stable and unstable branches meet): A has a pair of eigenvalues that sum to zero, a pair
++-i omega among them, exactly when its bialternate sum 2A (.) I, whose eigenvalues are the sums
+lambda_i + lambda_j (i < j), is singular (Guckenheimer, Myers & Sturmfels, SIAM J. Numer. Anal.
+34, 1997). The bialternate sum is linear in A, so the N* are the real generalized eigenvalues
+of a pencil: det(P + N Q) = 0 with P = 2A(V, 0) (.) I and Q = 2(A(V, 1) - A(V, 0)) (.) I. Each is
+then confirmed on the eigenvalues of A(V, N*) itself (the pair must be +-i omega, not +-sigma)
+and the crossing direction d(Re lambda)/dN taken from the left and right eigenvectors.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 from typing import TYPE_CHECKING
 
 import numpy as np
+import scipy.linalg
 from numpy.typing import ArrayLike
 
-from aselin.analysis.flutter import flutter_sweep, track_family
+from aselin.analysis.flutter import flutter_sweep
 from aselin.design import Design, DesignError
 from aselin.models.ase import ase_airspeed_model
 from aselin.models.freeplay import gain_amplitude
@@ -26,9 +37,7 @@ if TYPE_CHECKING:
 
 __all__ = ["LcoPoint", "LcoResult", "lco_analysis"]
 
-# Describing-function gains on which each speed's family A(V, N) is swept (uniform in N: the
-# eigenvalues move smoothly with N, not with A/delta); the crossings are then refined.
-GAINS = np.linspace(1e-4, 1.0 - 1e-4, 100)
+NEUTRAL = 1e-11  # |Re lambda| / |lambda| below which a root of A(V, N*) is on the imaginary axis
 
 
 @dataclass(frozen=True)
@@ -41,7 +50,7 @@ class LcoPoint:
     frequency_hz: float  # [Hz]
     stable: bool
     gain: float  # the describing-function gain N at the LCO [-]
-    mode: int  # the tracked mode (index at the speed) that sits on the axis
+    mode: int  # which root sits on the axis: its rank by frequency among the roots of A(V, N*) [-]
 
 
 @dataclass(frozen=True)
@@ -118,6 +127,83 @@ def _link(points: list[LcoPoint], speeds: np.ndarray) -> tuple[tuple[int, ...], 
     return tuple(tuple(b) for b in branches)
 
 
+@cache
+def _bialternate_map(n: int) -> np.ndarray:
+    """The (m*m, n*n) matrix, m = n(n-1)/2, that takes vec(A) to vec(2A (.) I): for the index
+    pairs (p, q), p > q, and (r, s), r > s, the entry is a_pp + a_qq on the diagonal, a_pr
+    (r != p, s = q), a_qs (r = p, s != q), -a_ps (r = q), -a_qr (s = p), and 0 otherwise."""
+    pairs = [(p, q) for p in range(n) for q in range(p)]
+    m = len(pairs)
+    out = np.zeros((m, m, n, n))
+    for i, (p, q) in enumerate(pairs):
+        for j, (r, s) in enumerate(pairs):
+            if r == p and s == q:
+                out[i, j, p, p] += 1.0
+                out[i, j, q, q] += 1.0
+            elif s == q:
+                out[i, j, p, r] += 1.0
+            elif r == p:
+                out[i, j, q, s] += 1.0
+            elif r == q:
+                out[i, j, p, s] -= 1.0
+            elif s == p:
+                out[i, j, q, r] -= 1.0
+    return out.reshape(m * m, n * n)
+
+
+def bialternate_sum(a: np.ndarray) -> np.ndarray:
+    """2A (.) I: the m x m matrix, m = n(n-1)/2, whose eigenvalues are lambda_i + lambda_j, i < j."""
+    n = a.shape[0]
+    m = n * (n - 1) // 2
+    return (_bialternate_map(n) @ a.ravel()).reshape(m, m)
+
+
+def axis_crossings(a0: np.ndarray, a1: np.ndarray) -> list[tuple[float, complex, int, bool]]:
+    """Every gain N in (0, 1) at which a complex pair of (1 - N) a0 + N a1 sits on the imaginary
+    axis: (N, the root in the upper half-plane, its rank by frequency, whether a larger N moves
+    it into the right half-plane), by increasing N."""
+    b = a1 - a0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gains = scipy.linalg.eigvals(bialternate_sum(a0), -bialternate_sum(b))
+    finite = np.isfinite(gains) & (np.abs(gains.imag) <= 1e-9 * np.maximum(np.abs(gains), 1.0))
+    found = []
+    for gain in np.unique(gains[finite].real):
+        crossing = _polish(a0, b, float(gain))
+        if crossing is not None and 0.0 < crossing[0] < 1.0:
+            found.append(crossing)
+    found.sort(key=lambda c: c[0])
+    return [c for k, c in enumerate(found) if k == 0 or c[0] - found[k - 1][0] > 1e-9]  # a root once
+
+
+def _polish(a0: np.ndarray, b: np.ndarray, gain: float) -> tuple[float, complex, int, bool] | None:
+    """Newton steps on Re lambda(N) from a gain of the pencil (accurate to ~1e-7 in N when the
+    state matrix spans decades of frequency) until the root sits on the axis; None when the
+    zero-sum pair is +-sigma, not +-i omega."""
+    target = None
+    for step in range(5):
+        lam, left, right = scipy.linalg.eig(a0 + gain * b, left=True, right=True)
+        upper = np.flatnonzero(lam.imag > 0)
+        if upper.size == 0:
+            return None
+        if target is None:
+            k = upper[np.argmin(np.abs(lam.real[upper]) / np.abs(lam[upper]))]
+            if abs(lam[k].real) > 1e-4 * abs(lam[k]):
+                return None  # no complex root near the axis: the pair that sums to zero is +-sigma
+        else:
+            k = upper[np.argmin(np.abs(lam[upper] - target))]
+        target = lam[k]
+        y, x = left[:, k], right[:, k]
+        slope = (y.conj() @ b @ x) / (y.conj() @ x)  # d lambda / dN, first-order perturbation
+        on_axis = abs(target.real) <= NEUTRAL * abs(target)
+        if on_axis or slope.real == 0.0 or step == 4:
+            if abs(target.real) > 1e-8 * abs(target):
+                return None  # Newton did not converge onto the axis
+            rank = int(np.count_nonzero(lam.imag[upper] < target.imag))
+            return gain, complex(target), rank, bool(slope.real > 0)
+        gain -= target.real / slope.real
+    return None  # not reached: the last step returns
+
+
 def default_speeds(design: Design, linear_flutter: float | None, n: int = 60) -> np.ndarray:
     """From the sweep's lowest speed (at least 1 m/s) to 1.1 times the linear flutter speed."""
     top = design.sweep.v_max if linear_flutter is None else min(1.1 * linear_flutter, design.sweep.v_max)
@@ -141,15 +227,7 @@ def lco_analysis(design: Design, *, actuator: str | None = None, speeds: ArrayLi
     points: list[LcoPoint] = []
     delta_deg = gap_deg / 2
     for speed in v:
-        a0, a1 = free.state_matrix(speed), held.state_matrix(speed)
-
-        def matrix(n: ArrayLike, a0: np.ndarray = a0, a1: np.ndarray = a1) -> np.ndarray:
-            n = np.asarray(n, dtype=float)[..., None, None]
-            return (1.0 - n) * a0 + n * a1
-
-        for gain, root, mode, destabilising in track_family(matrix, GAINS).crossings:
-            if abs(root.imag) < 1e-6:
-                continue  # a static (divergence-like) crossing, not a cycle
+        for gain, root, mode, destabilising in axis_crossings(free.state_matrix(speed), held.state_matrix(speed)):
             ratio = gain_amplitude(gain)
             points.append(
                 LcoPoint(
