@@ -38,6 +38,7 @@ if TYPE_CHECKING:
 __all__ = ["LcoPoint", "LcoResult", "lco_analysis"]
 
 NEUTRAL = 1e-11  # |Re lambda| / |lambda| below which a root of A(V, N*) is on the imaginary axis
+NEWTON_STEPS = 5  # at most, from a gain of the pencil onto the axis (two or three are enough)
 
 
 @dataclass(frozen=True)
@@ -165,7 +166,8 @@ def axis_crossings(a0: np.ndarray, a1: np.ndarray) -> list[tuple[float, complex,
     b = a1 - a0
     with np.errstate(divide="ignore", invalid="ignore"):
         gains = scipy.linalg.eigvals(bialternate_sum(a0), -bialternate_sum(b))
-    finite = np.isfinite(gains) & (np.abs(gains.imag) <= 1e-9 * np.maximum(np.abs(gains), 1.0))
+    # real up to the pencil's round-off; _polish rejects any that is not a crossing
+    finite = np.isfinite(gains) & (np.abs(gains.imag) <= 1e-6 * np.maximum(np.abs(gains), 1.0))
     found = []
     for gain in np.unique(gains[finite].real):
         crossing = _polish(a0, b, float(gain))
@@ -178,30 +180,29 @@ def axis_crossings(a0: np.ndarray, a1: np.ndarray) -> list[tuple[float, complex,
 def _polish(a0: np.ndarray, b: np.ndarray, gain: float) -> tuple[float, complex, int, bool] | None:
     """Newton steps on Re lambda(N) from a gain of the pencil (accurate to ~1e-7 in N when the
     state matrix spans decades of frequency) until the root sits on the axis; None when the
-    zero-sum pair is +-sigma, not +-i omega."""
+    zero-sum pair is +-sigma, not +-i omega, or the steps do not reach the axis."""
     target = None
-    for step in range(5):
+    for step in range(NEWTON_STEPS):
         lam, left, right = scipy.linalg.eig(a0 + gain * b, left=True, right=True)
         upper = np.flatnonzero(lam.imag > 0)
         if upper.size == 0:
             return None
-        if target is None:
+        if target is None:  # the complex root nearest the axis
             k = upper[np.argmin(np.abs(lam.real[upper]) / np.abs(lam[upper]))]
             if abs(lam[k].real) > 1e-4 * abs(lam[k]):
-                return None  # no complex root near the axis: the pair that sums to zero is +-sigma
-        else:
+                return None  # none near it: the pair that sums to zero is +-sigma
+        else:  # the same root, one step on
             k = upper[np.argmin(np.abs(lam[upper] - target))]
         target = lam[k]
         y, x = left[:, k], right[:, k]
         slope = (y.conj() @ b @ x) / (y.conj() @ x)  # d lambda / dN, first-order perturbation
-        on_axis = abs(target.real) <= NEUTRAL * abs(target)
-        if on_axis or slope.real == 0.0 or step == 4:
-            if abs(target.real) > 1e-8 * abs(target):
-                return None  # Newton did not converge onto the axis
-            rank = int(np.count_nonzero(lam.imag[upper] < target.imag))
-            return gain, complex(target), rank, bool(slope.real > 0)
+        if abs(target.real) <= NEUTRAL * abs(target) or slope.real == 0.0 or step == NEWTON_STEPS - 1:
+            break
         gain -= target.real / slope.real
-    return None  # not reached: the last step returns
+    if abs(target.real) > 1e-8 * abs(target):
+        return None
+    rank = int(np.count_nonzero(lam.imag[upper] < target.imag))
+    return gain, complex(target), rank, bool(slope.real > 0)
 
 
 def default_speeds(design: Design, linear_flutter: float | None, n: int = 60) -> np.ndarray:
