@@ -14,6 +14,7 @@ from matplotlib.lines import Line2D
 from aselin.plots.style import (
     DIVERGENCE_COLOR,
     FLUTTER_COLOR,
+    WING_MODE_STYLES,
     actuator_color,
     actuator_name,
     axes_or_new,
@@ -114,13 +115,10 @@ def plot_vf_vg(result: FlutterResult) -> tuple[Figure, np.ndarray]:
     return fig, axes
 
 
-_MODE_STYLES = {"bending": "-", "torsion": "--", "control": ":"}
-
-
 def _wing_modes(result: FlutterResult) -> list[int] | None:
     """Indices of the wing's modes when the model also has actuator modes (current loop,
     drive-train mode), whose roots lie far out and would squash the wing's; else None."""
-    wing = [p for p in range(result.n_modes) if result.mode_labels[p] in _MODE_STYLES]
+    wing = [p for p in range(result.n_modes) if result.mode_labels[p] in WING_MODE_STYLES]
     return wing if wing and len(wing) < result.n_modes else None
 
 
@@ -222,9 +220,9 @@ def plot_actuator_comparison(
         # information: left out, as the frequency there is zero.
         values = np.where(r.modes.imag != 0, r.damping, np.nan) if quantity == "damping" else r.frequency_hz
         for p, mode in enumerate(r.mode_labels):
-            if mode not in _MODE_STYLES:
+            if mode not in WING_MODE_STYLES:
                 continue
-            ax.plot(r.speed, values[:, p], color=color, ls=_MODE_STYLES[mode], lw=1.2)
+            ax.plot(r.speed, values[:, p], color=color, ls=WING_MODE_STYLES[mode], lw=1.2)
         if r.flutter is not None:
             ax.axvline(r.flutter.speed, color=color, lw=0.8, alpha=0.6)
 
@@ -235,7 +233,7 @@ def plot_actuator_comparison(
     handles = [
         Line2D([], [], color=look(k, lbl)[0], label=legend_name(k, lbl, r)) for k, (lbl, r) in enumerate(results)
     ]
-    handles += [Line2D([], [], color="0.3", ls=ls, label=m) for m, ls in _MODE_STYLES.items()]
+    handles += [Line2D([], [], color="0.3", ls=ls, label=m) for m, ls in WING_MODE_STYLES.items()]
     if quantity == "damping":
         ax.axhline(0.0, color="0.3", lw=0.8)
         shown = np.concatenate([r.damping[r.modes.imag != 0] for _, r in results])

@@ -10,6 +10,8 @@ from matplotlib.figure import Figure
 # binary wing, the wing with a spring, with an EMA or an SHA); the actuator's own modes (current
 # loop, drive train, valve) take the others in turn.
 WING_MODE_COLORS = {"bending": "tab:blue", "torsion": "tab:orange", "control": "tab:green"}
+# Where colour tells actuators or designs apart, the wing's modes are told apart by line style.
+WING_MODE_STYLES = {"bending": "-", "torsion": "--", "control": ":"}
 MODE_COLORS = ("tab:brown", "tab:pink", "tab:gray", "tab:olive", "tab:cyan", "tab:purple")
 FLUTTER_COLOR = "black"
 DIVERGENCE_COLOR = "tab:red"
