@@ -43,7 +43,8 @@ def plot_stiffness(
     fig, axes = _bode_axes(axes)
     f = result.frequency_hz
     variants: dict[str, int] = {}
-    for k, label in enumerate(result.labels):
+    others = 0  # curves that are neither an actuator nor drawn in one's colour
+    for label in result.labels:
         s = result.curve(label)
         value = 1.0 / s if compliance else s
         base, _, variant = label.partition(", ")
@@ -55,7 +56,8 @@ def plot_stiffness(
             color, name = actuator_color(base), f"{actuator_name(base)}, {variant}"
             style = variant_styles[(variants[base] - 1) % len(variant_styles)]
         else:  # colours that no actuator uses, so the report's actuator colours keep their meaning
-            color = case_color(k - 1)
+            color = case_color(others)
+            others += 1
             name = f"{actuator_name(base)}, {variant}" if base in ACTUATORS and variant else label
         axes[0].loglog(f, np.abs(value), color=color, ls=style, label=name)
         axes[1].semilogx(f, np.degrees(np.angle(value)), color=color, ls=style)
