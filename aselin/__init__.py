@@ -6,6 +6,7 @@ from aselin.analysis.gust import gust_response
 from aselin.analysis.loops import design_loops
 from aselin.analysis.static import reversal_speed
 from aselin.design import Design, DesignError, load_design
+from aselin.errors import InputError
 from aselin.models.actuator import actuator_lti
 from aselin.models.ase import ase_lti
 from aselin.models.wing import wing_lti
@@ -15,6 +16,7 @@ __all__ = [
     "Design",
     "DesignError",
     "FlutterResult",
+    "InputError",
     "actuator_lti",
     "ase_lti",
     "design_loops",

@@ -1,30 +1,51 @@
 """The ``aselin`` command: a thin layer over the library.
 
-Every subcommand reads a design file, applies ``--set`` overrides and calls the library;
-a bad design exits with status 2 and one line naming the file, key, value and what was
-expected.
+Every subcommand reads a design file, applies ``--set`` overrides and calls the library.
+Bad input of any kind (a design key, an override, a flag, an output path) exits with status 2
+and one line naming the file, key or flag, the value and what was expected; Ctrl-C exits with
+status 130 and one line. Anything else that escapes is a bug and keeps its traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
-from aselin.design import Design, DesignError, load_design, parse_override
+from aselin.design import SECTIONS, Design, DesignError, load_design, parse_override
+from aselin.errors import AIRSPEED, FLIGHT_SPEED, MAX_SPEEDS, MAX_SWEEP_POINTS, Bound, InputError, check_speeds
+from aselin.outputs import check_csv_target, check_report_dir, write_csv
 
 if TYPE_CHECKING:
     from aselin.analysis.actuators import StiffnessResult
     from aselin.analysis.damper import DamperResult
     from aselin.analysis.loops import LoopDesign
 
-EXIT_DESIGN_ERROR = 2
+EXIT_INPUT_ERROR = 2
+EXIT_INTERRUPTED = 130
+# Library arguments as the command line names them, for the errors the library raises.
+FLAGS = {
+    "speed": "--speed",
+    "speeds": "--speeds",
+    "t_end": "--t-end",
+    "beta0": "--beta0-deg",
+    "amplitude": "--gust-amplitude",
+    "gust_amplitude": "--gust-amplitude",
+    "length": "--gust-length",
+    "gust_length": "--gust-length",
+    "out": "--out",
+    "csv": "--csv",
+}
+T_END = Bound(0.0, 3600.0, low_open=True, unit="s", why="an hour of simulated time")
+BETA0_DEG = Bound(-30.0, 30.0, unit="deg", why="the models are linear in the surface rotation: small angles")
+NONLINEAR_T_END = 20.0  # [s] default of simulate --nonlinear
 
 
 def _fmt(value: float | None, unit: str, digits: int = 2) -> str:
@@ -33,7 +54,6 @@ def _fmt(value: float | None, unit: str, digits: int = 2) -> str:
 
 def flutter_table(result: FlutterResult, design: Design, actuator: str | None = None) -> str:
     """The human-readable answer of ``aselin flutter``."""
-    sw = design.sweep
     cs = design.control_surface
     if cs is None:
         model = "binary bending-torsion model"
@@ -43,19 +63,25 @@ def flutter_table(result: FlutterResult, design: Design, actuator: str | None = 
         from aselin.plots.style import actuator_name
 
         model = f"3-DoF model, surface driven by the {actuator_name(actuator)}"
+    v_min = float(result.speed[0])
+    flutter = _fmt(result.flutter_speed, "m/s")
+    if result.flutter is not None:
+        flutter += f"  at {result.flutter_frequency_hz:.3f} Hz"
+        if result.flutter_speed == v_min and result.unstable_at_v_min:
+            flutter += " or lower: unstable already at the lowest swept speed"
     lines = [
         f"{design.source or design.name}: {model}",
-        f"sweep {sw.v_min:g} to {sw.v_max:g} m/s on {sw.n} speeds; crossings located to 1e-6 relative",
+        f"sweep {v_min:g} to {result.speed[-1]:g} m/s on {result.speed.size} speeds; "
+        "crossings located to 1e-6 relative",
         "",
-        f"  flutter speed      {_fmt(result.flutter_speed, 'm/s')}"
-        + (f"  at {result.flutter_frequency_hz:.3f} Hz" if result.flutter is not None else ""),
+        f"  flutter speed      {flutter}",
         f"  divergence speed   {_fmt(result.divergence_speed, 'm/s')}",
         "  reversal speed     "
         + ("no control surface" if cs is None else _fmt(result.reversal_speed, "m/s") + " (static, exact)"),
     ]
     if result.unstable_at_start:
         names = ", ".join(f"{p} ({result.mode_labels[p]})" for p in result.unstable_at_start)
-        lines.append(f"  WARNING: unstable already at {sw.v_min:g} m/s: mode {names}")
+        lines.append(f"  WARNING: unstable already at {v_min:g} m/s: mode {names}")
     if design.envelope is not None:
         clearance = 1.15 * design.envelope.dive_speed
         verdict = (
@@ -96,12 +122,16 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from aselin.analysis.gust import gust_response
 
     design = _load(args)
+    if args.csv is not None:
+        check_csv_target(args.csv, [args.design], key="--csv")
     if args.nonlinear:
         return _simulate_nonlinear(args, design)
     if args.beta0_deg is not None:
-        raise DesignError("--beta0-deg", "an initial surface rotation needs --nonlinear")
+        raise InputError("--beta0-deg", "an initial surface rotation needs --nonlinear")
     if not args.limits:
-        raise DesignError("--no-limits", "the actuator limits are only simulated with --nonlinear")
+        raise InputError("--no-limits", "the actuator limits are only simulated with --nonlinear")
+    if args.speed == 0:
+        raise InputError("--speed", "got 0.0, expected a positive airspeed [m/s]: the gust is carried by the flow")
     result = gust_response(
         design,
         args.speed,
@@ -110,8 +140,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         length=args.gust_length,
         t_end=args.t_end,
     )
-    if args.csv:
-        Path(args.csv).write_text(result.to_csv(), encoding="utf-8")
+    if args.csv is not None:
+        write_csv(args.csv, result.to_csv(), [args.design], key="--csv")
     if args.json:
         print(json.dumps(result.to_json()))
     else:
@@ -235,7 +265,9 @@ def _cmd_report(args: argparse.Namespace) -> int:
         print(msg, file=sys.stderr, flush=True)
 
     if (args.design is None) == (args.compare is None):
-        raise DesignError(None, "expected either DESIGN or --compare A B (not both)", "report")
+        raise InputError("report", "expected either DESIGN or --compare A B (not both)")
+    inputs = [args.design] if args.compare is None else list(args.compare)
+    check_report_dir(args.out, inputs, key="--out")
     if args.compare is not None:
         from aselin.compare import write_comparison
 
@@ -260,9 +292,13 @@ def _add_design_arguments(parser: argparse.ArgumentParser, sweep_flags: bool, *,
         help="override a design key by its dotted path, e.g. --set control_surface.stiffness_per_span=1e5",
     )
     if sweep_flags:
-        parser.add_argument("--v-min", dest="v_min", type=float, metavar="X", help="lowest airspeed [m/s]")
-        parser.add_argument("--v-max", dest="v_max", type=float, metavar="Y", help="highest airspeed [m/s]")
-        parser.add_argument("--n", type=int, metavar="N", help="number of airspeeds on the grid")
+        parser.add_argument("--v-min", dest="v_min", type=_number(AIRSPEED), metavar="X", help="lowest airspeed [m/s]")
+        parser.add_argument(
+            "--v-max", dest="v_max", type=_number(FLIGHT_SPEED), metavar="Y", help="highest airspeed [m/s]"
+        )
+        parser.add_argument(
+            "--n", type=_count(3, MAX_SWEEP_POINTS), metavar="N", help="number of airspeeds on the grid"
+        )
 
 
 def _simulate_nonlinear(args: argparse.Namespace, design: Design) -> int:
@@ -275,15 +311,15 @@ def _simulate_nonlinear(args: argparse.Namespace, design: Design) -> int:
         design,
         args.speed,
         actuator=args.actuator,
-        beta0=np.radians(args.beta0_deg or 0.0),
+        beta0=float(np.radians(args.beta0_deg or 0.0)),
         gust_amplitude=amplitude,
         gust_length=args.gust_length,
-        t_end=args.t_end or 20.0,
+        t_end=NONLINEAR_T_END if args.t_end is None else args.t_end,
         saturate=args.limits,
     )
     lco = result.lco
-    if args.csv:
-        Path(args.csv).write_text(result.to_csv(), encoding="utf-8")
+    if args.csv is not None:
+        write_csv(args.csv, result.to_csv(), [args.design], key="--csv")
     if args.json:
         print(json.dumps(result.to_json()))
     else:
@@ -312,13 +348,7 @@ def _cmd_lco(args: argparse.Namespace) -> int:
     from aselin.analysis.lco import lco_analysis
 
     design = _load(args)
-    speeds = None
-    if args.speeds:
-        try:
-            speeds = [float(x) for x in args.speeds.split(",")]
-        except ValueError:
-            raise DesignError("--speeds", f"got {args.speeds!r}, expected comma-separated airspeeds [m/s]") from None
-    result = lco_analysis(design, actuator=args.actuator, speeds=speeds)
+    result = lco_analysis(design, actuator=args.actuator, speeds=args.speeds)
     if args.json:
         print(json.dumps(result.to_json(), indent=2))
         return 0
@@ -328,9 +358,18 @@ def _cmd_lco(args: argparse.Namespace) -> int:
         f"  LCO onset {_fmt(result.onset_speed, 'm/s')}; amplitude ratio A/delta of the relative rotation",
         "    speed [m/s]   A/delta   A [deg]   frequency [Hz]   stable",
     ]
-    for p in result.points:
-        amp = "-" if p.amplitude_deg is None else f"{p.amplitude_deg:.4f}"
-        lines.append(f"    {p.speed:11.2f}  {p.amplitude_ratio:8.4f}  {amp:>8}  {p.frequency_hz:15.3f}   {p.stable}")
+    unstable = set(result.unstable_speeds)
+    for v in result.speeds:
+        here = [p for p in result.points if p.speed == v]
+        if float(v) in unstable:
+            lines.append(f"    {v:11.2f}  linear model unstable here: any large enough motion grows, no bounded cycle")
+        elif not here:
+            lines.append(f"    {v:11.2f}  no cycle")
+        for p in here:
+            amp = "-" if p.amplitude_deg is None else f"{p.amplitude_deg:.4f}"
+            lines.append(
+                f"    {p.speed:11.2f}  {p.amplitude_ratio:8.4f}  {amp:>8}  {p.frequency_hz:15.3f}   {p.stable}"
+            )
     print("\n".join(lines))
     return 0
 
@@ -385,8 +424,77 @@ def _add_actuator_argument(parser: argparse.ArgumentParser, *, failed: bool = Tr
     )
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (argparse alone prints the usage first)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_INPUT_ERROR, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
+def _number(bound: Bound) -> Callable[[str], float]:
+    """An argparse type: a finite number within ``bound``."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = None
+        expected = bound.check(value)
+        if expected is not None:
+            raise argparse.ArgumentTypeError(f"got {text!r}, expected {expected}")
+        return value
+
+    return parse
+
+
+def _count(low: int, high: int) -> Callable[[str], int]:
+    """An argparse type: an integer from ``low`` to ``high``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"got {text!r}, expected an integer from {low} to {high:,}")
+        return value
+
+    return parse
+
+
+def _design_field(section: str, name: str) -> Callable[[str], float]:
+    """An argparse type checked like the design key ``section.name`` (same range, same unit)."""
+    cls = SECTIONS[section][0]
+    spec = next(f for f in dataclasses.fields(cls) if f.name == name)
+    check, unit = spec.metadata["check"], spec.metadata["unit"]
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = None
+        expected = "a finite number" if value is None else check(value)
+        if expected is not None:
+            raise argparse.ArgumentTypeError(f"got {text!r}, expected {expected} [{unit}] (as {section}.{name})")
+        return value
+
+    return parse
+
+
+def _speeds(text: str) -> np.ndarray:
+    """An argparse type: comma-separated airspeeds [m/s]."""
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"got {text!r}, expected comma-separated airspeeds [m/s]") from None
+    try:
+        return check_speeds("--speeds", values)
+    except InputError as err:
+        raise argparse.ArgumentTypeError(err.detail) from None
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="aselin", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="aselin", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("flutter", help="flutter, divergence and reversal speeds of a design")
@@ -397,15 +505,32 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("simulate", help="linear response to the 1-cosine gust at one airspeed")
     _add_design_arguments(p, sweep_flags=False)
-    p.add_argument("--speed", type=float, required=True, metavar="V", help="airspeed [m/s]")
+    p.add_argument("--speed", type=_number(AIRSPEED), required=True, metavar="V", help="airspeed [m/s]")
     _add_actuator_argument(p)
-    p.add_argument("--gust-amplitude", type=float, metavar="W", help="gust amplitude w_0 [m/s] (default: [gust])")
-    p.add_argument("--gust-length", type=float, metavar="L", help="gust length L_g [m] (default: [gust])")
-    p.add_argument("--t-end", type=float, metavar="T", help="simulated time [s] (default: max(5, 4 L_g/V))")
+    p.add_argument(
+        "--gust-amplitude",
+        type=_design_field("gust", "amplitude"),
+        metavar="W",
+        help="gust amplitude w_0 [m/s] (default: [gust])",
+    )
+    p.add_argument(
+        "--gust-length", type=_design_field("gust", "length"), metavar="L", help="gust length L_g [m] (default: [gust])"
+    )
+    p.add_argument(
+        "--t-end",
+        type=_number(T_END),
+        metavar="T",
+        help=f"simulated time [s] (default: max(5, 4 L_g/V); {NONLINEAR_T_END:g} with --nonlinear)",
+    )
     p.add_argument("--json", action="store_true", help="print only JSON on stdout")
     p.add_argument("--csv", metavar="FILE", help="also write the time histories as CSV")
     p.add_argument("--nonlinear", action="store_true", help="with the hinge freeplay of [freeplay] (gap > 0)")
-    p.add_argument("--beta0-deg", type=float, metavar="X", help="initial surface rotation [deg] (with --nonlinear)")
+    p.add_argument(
+        "--beta0-deg",
+        type=_number(BETA0_DEG),
+        metavar="X",
+        help="initial surface rotation [deg] (with --nonlinear)",
+    )
     p.add_argument(
         "--no-limits",
         dest="limits",
@@ -417,7 +542,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("lco", help="limit cycles of the hinge freeplay by describing function")
     _add_design_arguments(p, sweep_flags=False)
     _add_actuator_argument(p, failed=False)
-    p.add_argument("--speeds", metavar="A,B,C", help="exactly these airspeeds [m/s]")
+    p.add_argument(
+        "--speeds", type=_speeds, metavar="A,B,C", help=f"exactly these airspeeds [m/s] (at most {MAX_SPEEDS:,})"
+    )
     p.add_argument("--json", action="store_true", help="print only JSON on stdout")
     p.set_defaults(run=_cmd_lco)
 
@@ -457,14 +584,23 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    """Run one subcommand; the exit status: 0, 2 for bad input, 130 when interrupted."""
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as stop:  # argparse: --help (0) or a bad flag (2, one line already printed)
+        return int(stop.code or 0)
     try:
         return args.run(args)
-    except DesignError as err:
-        if err.source is None:  # raised by an analysis, about the design as a whole
+    except InputError as err:
+        if isinstance(err, DesignError) and err.source is None:  # an analysis, about the design as a whole
             err = err.within(source=args.design or " / ".join(getattr(args, "compare", None) or []) or None)
+        elif err.key in FLAGS:  # a library argument the command line gave
+            err = InputError(FLAGS[err.key], err.detail, err.source)
         print(f"aselin: {err}", file=sys.stderr)
-        return EXIT_DESIGN_ERROR
+        return EXIT_INPUT_ERROR
+    except KeyboardInterrupt:
+        print("aselin: interrupted; no output was left half-written", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

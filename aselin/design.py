@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
-import math
 import tomllib
 import types
 import typing
@@ -20,6 +19,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from aselin.errors import (
+    AIRSPEED,
+    MAX_DESIGN_BYTES,
+    MAX_SWEEP_POINTS,
+    SPEED_OF_SOUND,
+    Bound,
+    InputError,
+    is_finite_number,
+)
 
 __all__ = [
     "Aero",
@@ -42,54 +51,42 @@ __all__ = [
 ]
 
 
-class DesignError(ValueError):
+class DesignError(InputError):
     """A design file, or an override of one, that cannot describe a physical wing.
 
-    Parameters
-    ----------
-    key
-        Dotted key path (``"wing.chord"``), or ``None`` for a whole-file problem.
-    detail
-        What is wrong, with the offending value and what was expected.
-    source
-        The file (and override) the value came from, filled in by the loader.
+    The :class:`aselin.errors.InputError` of design files: ``key`` is the dotted key path
+    (``"wing.chord"``) or ``None`` for a whole-file problem, ``source`` the file (and
+    override) the value came from, filled in by the loader.
     """
-
-    def __init__(self, key: str | None, detail: str, source: str | None = None):
-        self.key = key
-        self.detail = detail
-        self.source = source
-        super().__init__(str(self))
-
-    def __str__(self) -> str:
-        parts = [p for p in (self.source, self.key, self.detail) if p]
-        return ": ".join(parts)
-
-    def within(self, section: str | None = None, source: str | None = None) -> DesignError:
-        """The same error with its key prefixed by ``section`` and its source set."""
-        key = self.key
-        if section is not None:
-            key = f"{section}.{key}" if key else section
-        return DesignError(key, self.detail, source if source is not None else self.source)
 
 
 # --- field checks ---------------------------------------------------------------------
 
 
-def _number(value: object) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+def positive(high: float | None = None, why: str = "") -> Callable[[float], str | None]:
+    """x > 0 (and <= ``high``, for ``why``)."""
+    return Bound(0.0, high, low_open=True, why=why).check
 
 
-def positive(value: float) -> str | None:
-    return None if value > 0 else "a positive number"
+def nonnegative(high: float | None = None, why: str = "") -> Callable[[float], str | None]:
+    """x >= 0 (and <= ``high``)."""
+    return Bound(0.0, high, why=why).check
 
 
-def nonnegative(value: float) -> str | None:
-    return None if value >= 0 else "a number >= 0"
+def damping_derivative(low: float) -> Callable[[float], str | None]:
+    """low <= x <= 0: a damping derivative (positive would feed energy in)."""
+    check = Bound(low, 0.0).check
+
+    def damping(value: float) -> str | None:
+        expected = check(value)
+        return None if expected is None else f"{expected} (a damping derivative; positive would feed energy in)"
+
+    return damping
 
 
-def nonpositive(value: float) -> str | None:
-    return None if value <= 0 else "a number <= 0 (a damping derivative; positive would feed energy in)"
+def span(low: float, high: float) -> Callable[[float], str | None]:
+    """low <= x <= high: the range of a physical quantity that is never zero."""
+    return Bound(low, high).check
 
 
 def chord_fraction(value: float) -> str | None:
@@ -103,9 +100,11 @@ def one_of(*choices: str) -> Callable[[str], str | None]:
     return check
 
 
-def at_least(minimum: int) -> Callable[[int], str | None]:
+def count(minimum: int, maximum: int, why: str) -> Callable[[int], str | None]:
     def check(value: int) -> str | None:
-        return None if value >= minimum else f"an integer >= {minimum}"
+        if minimum <= value <= maximum:
+            return None
+        return f"an integer from {minimum} to {maximum:,}" + (f" ({why})" if value > maximum else "")
 
     return check
 
@@ -150,13 +149,13 @@ class _Section:
 class Wing(_Section):
     """Uniform rectangular cantilever wing (shared/DESIGN.md §1)."""
 
-    semi_span: float = _spec("m", "semi-span s, root to tip", positive)
-    chord: float = _spec("m", "chord c", positive)
+    semi_span: float = _spec("m", "semi-span s, root to tip", span(0.1, 100.0))
+    chord: float = _spec("m", "chord c", span(0.01, 50.0))
     elastic_axis: float = _spec("-", "elastic (flexural) axis x_f / c from the leading edge", chord_fraction)
     mass_axis: float = _spec("-", "mass axis x_m / c from the leading edge", chord_fraction)
-    mass_per_area: float = _spec("kg/m^2", "mass per unit area m (uniform)", positive)
-    EI: float = _spec("N m^2", "bending rigidity", positive)
-    GJ: float = _spec("N m^2", "torsional rigidity", positive)
+    mass_per_area: float = _spec("kg/m^2", "mass per unit area m (uniform)", span(0.1, 1e4))
+    EI: float = _spec("N m^2", "bending rigidity", span(1.0, 1e12))
+    GJ: float = _spec("N m^2", "torsional rigidity", span(1.0, 1e12))
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -172,11 +171,13 @@ class Wing(_Section):
 class Aero(_Section):
     """Strip-theory aerodynamics with the simplified unsteady damping derivatives."""
 
-    rho: float = _spec("kg/m^3", "air density", positive)
-    lift_slope: float = _spec("1/rad", "section lift-curve slope a_w (2π for thin aerofoil theory)", positive)
-    Mthetadot: float = _spec("-", "pitch damping derivative (0 gives quasi-steady aerodynamics)", nonpositive)
+    rho: float = _spec("kg/m^3", "air density", span(0.01, 10.0))
+    lift_slope: float = _spec("1/rad", "section lift-curve slope a_w (2π for thin aerofoil theory)", span(0.1, 10.0))
+    Mthetadot: float = _spec(
+        "-", "pitch damping derivative (0 gives quasi-steady aerodynamics)", damping_derivative(-50.0)
+    )
     Mbetadot: float | None = _spec(
-        "-", "control damping derivative; required with [control_surface]", nonpositive, default=None
+        "-", "control damping derivative; required with [control_surface]", damping_derivative(-50.0), default=None
     )
     aerodynamic_damping: bool = _spec(
         "-", "false drops the whole ρV B q̇ aerodynamic damping term (seed fig. B.0.4)", default=True
@@ -188,16 +189,20 @@ class ControlSurface(_Section):
     """Full-span trailing-edge control surface held by a distributed torsional spring."""
 
     hinge: float = _spec("-", "hinge line x_h / c from the leading edge", chord_fraction)
-    stiffness_per_span: float = _spec("N m/rad/m", "hinge spring k_β per metre of span", positive)
+    stiffness_per_span: float = _spec("N m/rad/m", "hinge spring k_β per metre of span", span(1e-3, 1e10))
 
 
 @dataclass(frozen=True)
 class Sweep(_Section):
     """Airspeed grid of the flutter sweep; crossings are then refined between grid points."""
 
-    v_min: float = _spec("m/s", "lowest airspeed", nonnegative)
-    v_max: float = _spec("m/s", "highest airspeed", positive)
-    n: int = _spec("-", "number of airspeeds on the grid", at_least(3))
+    v_min: float = _spec("m/s", "lowest airspeed", nonnegative(SPEED_OF_SOUND, AIRSPEED.why))
+    v_max: float = _spec("m/s", "highest airspeed", positive(SPEED_OF_SOUND, AIRSPEED.why))
+    n: int = _spec(
+        "-",
+        "number of airspeeds on the grid",
+        count(3, MAX_SWEEP_POINTS, "crossings are root-found between grid points: more points only cost time"),
+    )
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -209,18 +214,18 @@ class Sweep(_Section):
 class EmaTargets(_Section):
     """What the loop design must achieve (shared/DESIGN.md §6)."""
 
-    speed_bandwidth_hz: float = _spec("Hz", "closed-loop -3 dB bandwidth of the speed loop", positive)
-    position_bandwidth_hz: float = _spec("Hz", "closed-loop -3 dB bandwidth of the position loop", positive)
-    phase_margin_deg: float = _spec("deg", "phase-margin floor of both loops", positive)
+    speed_bandwidth_hz: float = _spec("Hz", "closed-loop -3 dB bandwidth of the speed loop", span(0.01, 1e4))
+    position_bandwidth_hz: float = _spec("Hz", "closed-loop -3 dB bandwidth of the position loop", span(0.01, 1e4))
+    phase_margin_deg: float = _spec("deg", "phase-margin floor of both loops", positive())
     max_sensitivity: float = _spec(
         "-",
         "sensitivity peak allowed, 1/min(1+L) over frequency, both loops, mechanical mode included",
-        positive,
+        span(1.0, 100.0),
     )
     passive_above_hz: float = _spec(
         "Hz",
         "above this frequency the EMA's stiffness may not lag (arg S >= 0): no energy fed to wing modes",
-        positive,
+        span(0.01, 1e4),
     )
 
     def __post_init__(self) -> None:
@@ -241,29 +246,39 @@ class EmaTargets(_Section):
 class EmaGains(_Section):
     """Loop gains given directly instead of designed."""
 
-    speed_kp: float = _spec("A s/rad", "speed-loop proportional gain: current command per motor speed error", positive)
-    speed_ki: float = _spec("A/rad", "speed-loop integral gain", positive)
-    position_kp: float = _spec("1/s", "position-loop gain: output speed command per output position error", positive)
+    speed_kp: float = _spec(
+        "A s/rad", "speed-loop proportional gain: current command per motor speed error", span(1e-9, 1e9)
+    )
+    speed_ki: float = _spec("A/rad", "speed-loop integral gain", span(1e-9, 1e9))
+    position_kp: float = _spec(
+        "1/s", "position-loop gain: output speed command per output position error", span(1e-9, 1e9)
+    )
 
 
 @dataclass(frozen=True)
 class Ema(_Section):
     """Electro-mechanical actuator: PMSM, reduction, transmission, current/speed/position loops."""
 
-    torque_constant: float = _spec("N m/A", "PMSM torque constant K_t (also its back-EMF constant)", positive)
-    rotor_inertia: float = _spec("kg m^2", "rotor inertia J_m", positive)
-    viscous_loss: float = _spec("N m s/rad", "viscous loss at the motor shaft b_m", nonnegative)
-    winding_resistance: float = _spec("ohm", "phase winding resistance (back-EMF short-circuit damping)", positive)
-    reduction: float = _spec("-", "reduction ratio N, motor radians per output radian", positive)
-    transmission_stiffness: float = _spec("N m/rad", "stiffness k_t of the drive train at the output", positive)
-    transmission_damping: float = _spec("N m s/rad", "damping c_t across the drive train at the output", positive)
+    torque_constant: float = _spec("N m/A", "PMSM torque constant K_t (also its back-EMF constant)", span(1e-3, 100.0))
+    rotor_inertia: float = _spec("kg m^2", "rotor inertia J_m", span(1e-8, 10.0))
+    viscous_loss: float = _spec("N m s/rad", "viscous loss at the motor shaft b_m", nonnegative(1e3))
+    winding_resistance: float = _spec(
+        "ohm", "phase winding resistance (back-EMF short-circuit damping)", span(1e-4, 1e3)
+    )
+    reduction: float = _spec("-", "reduction ratio N, motor radians per output radian", span(0.1, 1e4))
+    transmission_stiffness: float = _spec(
+        "N m/rad", "stiffness k_t of the drive train at the output", span(100.0, 1e10)
+    )
+    transmission_damping: float = _spec(
+        "N m s/rad", "damping c_t across the drive train at the output", span(1e-3, 1e7)
+    )
     current_loop: str = _spec(
         "-", "'ideal', or 'first-order' of bandwidth current_bandwidth_hz", one_of("ideal", "first-order")
     )
-    current_limit: float = _spec("A", "current (torque) limit, for the nonlinear simulation", positive)
-    speed_limit: float = _spec("rad/s", "motor speed limit, for the nonlinear simulation", positive)
+    current_limit: float = _spec("A", "current (torque) limit, for the nonlinear simulation", span(1e-3, 1e4))
+    speed_limit: float = _spec("rad/s", "motor speed limit, for the nonlinear simulation", span(1e-2, 1e5))
     current_bandwidth_hz: float | None = _spec(
-        "Hz", "bandwidth of the first-order current loop", positive, default=None
+        "Hz", "bandwidth of the first-order current loop", span(1.0, 1e5), default=None
     )
     targets: EmaTargets | None = _spec("-", "[ema.targets]: design the gains for these", default=None)
     gains: EmaGains | None = _spec("-", "[ema.gains]: use these gains", default=None)
@@ -284,17 +299,19 @@ class Ema(_Section):
 class Sha(_Section):
     """Servo-hydraulic actuator: servo valve, linearised actuator, position loop, horn arm."""
 
-    valve_frequency_hz: float = _spec("Hz", "servo-valve natural frequency", positive)
-    valve_damping: float = _spec("-", "servo-valve damping ratio", positive)
-    flow_gain: float = _spec("m^3/s", "valve flow gain K_q: flow per unit (full-stroke) spool opening", positive)
-    pressure_flow_coefficient: float = _spec("m^3/(s Pa)", "valve pressure-flow coefficient K_c", nonnegative)
-    leakage: float = _spec("m^3/(s Pa)", "leakage (and bypass orifice) coefficient across the piston C_l", nonnegative)
-    bulk_modulus: float = _spec("Pa", "oil bulk modulus beta_e", positive)
-    trapped_volume: float = _spec("m^3", "total trapped oil volume V of both chambers", positive)
-    piston_area: float = _spec("m^2", "piston area A", positive)
-    horn_arm: float = _spec("m", "horn arm r from piston force to hinge torque", positive)
-    piston_mass: float = _spec("kg", "piston and rod mass M_a", positive)
-    position_kp: float = _spec("1/rad", "position-loop gain: spool opening per rad of output error", positive)
+    valve_frequency_hz: float = _spec("Hz", "servo-valve natural frequency", span(1.0, 1e4))
+    valve_damping: float = _spec("-", "servo-valve damping ratio", span(0.01, 10.0))
+    flow_gain: float = _spec("m^3/s", "valve flow gain K_q: flow per unit (full-stroke) spool opening", span(1e-9, 1.0))
+    pressure_flow_coefficient: float = _spec("m^3/(s Pa)", "valve pressure-flow coefficient K_c", nonnegative(1e-6))
+    leakage: float = _spec(
+        "m^3/(s Pa)", "leakage (and bypass orifice) coefficient across the piston C_l", nonnegative(1e-6)
+    )
+    bulk_modulus: float = _spec("Pa", "oil bulk modulus beta_e", span(1e6, 1e11))
+    trapped_volume: float = _spec("m^3", "total trapped oil volume V of both chambers", span(1e-8, 1.0))
+    piston_area: float = _spec("m^2", "piston area A", span(1e-6, 1.0))
+    horn_arm: float = _spec("m", "horn arm r from piston force to hinge torque", span(1e-3, 10.0))
+    piston_mass: float = _spec("kg", "piston and rod mass M_a", span(1e-3, 1e4))
+    position_kp: float = _spec("1/rad", "position-loop gain: spool opening per rad of output error", span(1e-6, 1e6))
 
 
 @dataclass(frozen=True)
@@ -313,22 +330,34 @@ class Hinge(_Section):
 class Envelope(_Section):
     """Flight envelope: the flutter clearance is 1.15 V_D."""
 
-    dive_speed: float = _spec("m/s", "design dive speed V_D (equivalent airspeed at the design density)", positive)
+    dive_speed: float = _spec(
+        "m/s",
+        "design dive speed V_D (equivalent airspeed at the design density)",
+        positive(SPEED_OF_SOUND / 1.15, "1.15 V_D must stay below the speed of sound, 340 m/s"),
+    )
 
 
 @dataclass(frozen=True)
 class Gust(_Section):
     """The design 1-cosine gust, uniform over the span."""
 
-    amplitude: float = _spec("m/s", "peak vertical gust velocity w_0 (positive up)", nonnegative)
-    length: float = _spec("m", "gust length L_g; the gust lasts L_g / V", positive)
+    amplitude: float = _spec(
+        "m/s",
+        "peak vertical gust velocity w_0 (positive up)",
+        nonnegative(100.0, "several times any certification gust: CS-25 asks 17 m/s EAS"),
+    )
+    length: float = _spec("m", "gust length L_g; the gust lasts L_g / V", span(0.1, 1e4))
 
 
 @dataclass(frozen=True)
 class Freeplay(_Section):
     """Hinge freeplay between the actuator output (or the spring) and the surface."""
 
-    gap_deg: float = _spec("deg", "total angular gap (load-reversal measure); 0 means none", nonnegative)
+    gap_deg: float = _spec(
+        "deg",
+        "total angular gap (load-reversal measure); 0 means none",
+        nonnegative(10.0, "a gap of more than 10 degrees is a loose surface, not a freeplay"),
+    )
 
     @property
     def half_gap(self) -> float:
@@ -346,7 +375,11 @@ class Failure(_Section):
         "has disconnected it: the surface is free but for the damper)",
         one_of("motor-off", "declutched"),
     )
-    damper: float = _spec("N m s/rad", "passive damper D at the hinge, between surface and wing", nonnegative)
+    damper: float = _spec(
+        "N m s/rad",
+        "passive damper D at the hinge, between surface and wing",
+        nonnegative(1e8, "1e8 N m s/rad already locks the surface for every wing mode"),
+    )
     short_circuit: bool = _spec(
         "-", "motor-off: windings short-circuited, back-EMF damping K_t^2/R at the motor", default=False
     )
@@ -464,10 +497,10 @@ def _coerce(annotation: Any, value: object) -> tuple[bool, object, str]:
     """
     options = typing.get_args(annotation) if isinstance(annotation, types.UnionType) else (annotation,)
     options = tuple(o for o in options if o is not type(None))
-    names = {float: "a number", int: "an integer", bool: "true or false", str: "a string"}
+    names = {float: "a finite number", int: "an integer", bool: "true or false", str: "a string"}
     name = " or ".join(names.get(o, str(o)) for o in options)
     for option in options:
-        if option is float and _number(value):
+        if option is float and is_finite_number(value):
             return True, float(value), name
         if option is int and isinstance(value, int) and not isinstance(value, bool):
             return True, value, name
@@ -586,16 +619,31 @@ def load_design(path: str | Path, overrides: Mapping[str, object] | None = None)
     """
     path = Path(path)
     source = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
-        raise DesignError(None, f"cannot read the design file ({reason})", source) from None
+    text = read_text_bounded(path, MAX_DESIGN_BYTES, source)
     try:
         tables = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise DesignError(None, f"invalid TOML ({err})", source) from None
     return _build(tables, overrides, name=path.stem, source=source)
+
+
+def read_text_bounded(path: Path, limit: int, source: str) -> str:
+    """The UTF-8 text of the regular file ``path``, at most ``limit`` bytes (a design file is a
+    few kB: a device, a pipe or a link to an endless stream is refused, never read unbounded)."""
+    try:
+        if not path.is_file():
+            what = "a directory" if path.is_dir() else "not a regular file" if path.exists() else "no such file"
+            raise DesignError(None, f"cannot read the design file ({what})", source)
+        with path.open("rb") as stream:
+            data = stream.read(limit + 1)
+    except OSError as err:
+        raise DesignError(None, f"cannot read the design file ({err.strerror or err})", source) from None
+    if len(data) > limit:
+        raise DesignError(None, f"larger than {limit // 1024} KiB, expected a design file of a few kB", source)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise DesignError(None, f"cannot read the design file (not UTF-8 text: {err.reason})", source) from None
 
 
 def parse_override(text: str) -> tuple[str, object]:

@@ -1,16 +1,14 @@
 """The report: figures, ``index.html`` and ``summary.json`` regenerated from one design.
 
-The directory is written atomically: everything goes to a temporary sibling that replaces
-the old report only once complete, so a failed run leaves the previous report as it was.
+The directory is written atomically (:mod:`aselin.outputs`): everything goes to a temporary
+sibling that replaces the old report only once complete, so a failed or interrupted run leaves
+the previous report as it was, and a directory aselin did not write is never replaced.
 """
 
 from __future__ import annotations
 
 import html
 import json
-import os
-import shutil
-import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,7 +34,9 @@ from aselin.analysis.gust import amplitude_spectrum, gust_response
 from aselin.analysis.loops import LoopDesign, design_loops
 from aselin.analysis.validation import GustOnset, flutter_branch_onset, gust_onsets, validate_lco
 from aselin.design import Design
-from aselin.plots.actuators import plot_stiffness
+from aselin.outputs import check_report_dir, write_report_dir
+from aselin.plots.actuators import plot_loop_bode, plot_stiffness
+from aselin.plots.actuators import plot_root_locus as plot_root_locus_of
 from aselin.plots.damper import failure_label, plot_damper
 from aselin.plots.flutter import (
     plot_actuator_comparison,
@@ -420,7 +420,7 @@ def _actuator_section(
         current = 2 * np.pi * (design.ema.current_bandwidth_hz or 1e4)
         xlim, ylim = _zoom(speed_rl.design_poles, 0.5 * current)
         section.add_figure(
-            speed_rl.plot(xlim=xlim, ylim=ylim)[0],
+            plot_root_locus_of(speed_rl, xlim=xlim, ylim=ylim)[0],
             out,
             "fig_3_5_speed_root_locus.png",
             "Seed fig. 3.5: root locus of the speed loop as both PI gains are scaled by k (the PI zero fixed); "
@@ -429,7 +429,7 @@ def _actuator_section(
         )
         responses = loop_responses(design)
         section.add_figure(
-            responses.plot("speed")[0],
+            plot_loop_bode(responses, "speed")[0],
             out,
             "fig_3_6_speed_bode.png",
             "Seed fig. 3.6: Bode of the speed loop, open (L) and closed (T). Read the bandwidth where T crosses "
@@ -438,7 +438,7 @@ def _actuator_section(
         )
         xlim, ylim = _zoom(position_rl.design_poles, 0.5 * current)
         section.add_figure(
-            position_rl.plot(xlim=xlim, ylim=ylim, title_suffix=" (high-frequency view)")[0],
+            plot_root_locus_of(position_rl, xlim=xlim, ylim=ylim, title_suffix=" (high-frequency view)")[0],
             out,
             "fig_3_7_position_root_locus_high.png",
             "Seed fig. 3.7: root locus of the position loop as its gain is scaled by k, high-frequency view "
@@ -447,14 +447,14 @@ def _actuator_section(
         low = 2 * np.pi * 4 * design.ema.targets.position_bandwidth_hz if design.ema.targets else 80.0
         xlim, ylim = _zoom(position_rl.design_poles, low)
         section.add_figure(
-            position_rl.plot(xlim=xlim, ylim=ylim, title_suffix=" (low-frequency view)")[0],
+            plot_root_locus_of(position_rl, xlim=xlim, ylim=ylim, title_suffix=" (low-frequency view)")[0],
             out,
             "fig_3_8_position_root_locus_low.png",
             "Seed fig. 3.8: the same root locus near the origin, where the position-loop poles set the "
             "command response.",
         )
         section.add_figure(
-            responses.plot("position")[0],
+            plot_loop_bode(responses, "position")[0],
             out,
             "fig_3_6_position_bode.png",
             "Bode of the position loop, open (L) and closed (T), with the speed loop closed inside it.",
@@ -1100,35 +1100,12 @@ def _render(design: Design, work: Path, progress: Callable[[str], None]) -> dict
     return summary
 
 
-def _atomically(out: Path, fill: Callable[[Path], None]) -> Path:
-    """Let ``fill`` write a new directory, then put it in place of ``out``; on any failure the
-    previous ``out`` stays as it was."""
-    out = Path(out).resolve()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    work = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
-    try:
-        fill(work)
-        os.chmod(work, 0o755)
-        _replace_dir(work, out)
-    except BaseException:
-        shutil.rmtree(work, ignore_errors=True)
-        raise
-    return out
-
-
 def write_report(design: Design, out: Path, progress: Callable[[str], None] = lambda _msg: None) -> Path:
-    """Regenerate the report of ``design`` into ``out``; returns ``out``."""
+    """Regenerate the report of ``design`` into ``out``; returns ``out``.
+
+    ``out`` is checked before anything is computed and replaced atomically
+    (:func:`aselin.outputs.write_report_dir`): a directory that is neither new, empty nor an
+    earlier aselin report is refused with :class:`aselin.errors.InputError`."""
+    check_report_dir(out, [design.source])
     progress(f"aselin report: {design.source or design.name} -> {Path(out).resolve()}")
-    return _atomically(out, lambda work: _render(design, work, progress))
-
-
-def _replace_dir(new: Path, out: Path) -> None:
-    """Put ``new`` in place of ``out``: two renames, the old report removed only after."""
-    if out.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
-        old.rmdir()
-        out.rename(old)
-        new.rename(out)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        new.rename(out)
+    return write_report_dir(out, lambda work: _render(design, work, progress), [design.source])

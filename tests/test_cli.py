@@ -54,6 +54,7 @@ def test_flutter_sweep_flags(capsys):
         "crossings": [],
         "divergence_speed": None,
         "reversal_speed": None,
+        "unstable_at_v_min": False,
     }
 
 
@@ -76,7 +77,7 @@ def test_bad_set_value_exits_2(capsys):
     assert main(["flutter", str(DESIGNS / "literature.toml"), "--set", "wing.GJ=-5"]) == 2
     _, err = capsys.readouterr()
     assert err.count("\n") == 1
-    assert "literature.toml" in err and "wing.GJ: got -5.0, expected a positive number [N m^2]" in err
+    assert "literature.toml" in err and "wing.GJ: got -5.0, expected a number in [1, 1e+12] [N m^2]" in err
 
 
 def test_console_script_bad_design_has_no_traceback():
@@ -168,7 +169,7 @@ def test_report_contents(report_dir):
     files = {p.name for p in report_dir.iterdir()}
     figures = EXPECTED_FIGURES | ACTUATOR_FIGURES | ASE_FIGURES
     svg = {name.replace(".png", ".svg") for name in figures}  # every figure also as SVG
-    assert files == figures | svg | {"index.html", "summary.json"}
+    assert files == figures | svg | {"index.html", "summary.json", ".aselin-report"}
     assert all((report_dir / name).read_text()[:200].lstrip().startswith("<?xml") for name in svg)
     for name in EXPECTED_FIGURES:
         assert (report_dir / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -134,10 +134,10 @@ def test_damper_cli_json_contract(capsys):
 @pytest.mark.parametrize(
     ("override", "key", "needle"),
     [
-        ({"failure.damper": -1.0}, "failure.damper", "a number >= 0"),
+        ({"failure.damper": -1.0}, "failure.damper", "a number in [0, 1e+08]"),
         ({"failure.mode": "jammed"}, "failure.mode", "'motor-off', 'declutched'"),
         ({"failure.short_circuit": True}, "failure.short_circuit", "only with 'motor-off'"),
-        ({"failure.damper": "lots"}, "failure.damper", "expected a number"),
+        ({"failure.damper": "lots"}, "failure.damper", "expected a finite number"),
     ],
 )
 def test_bad_failure_values_are_rejected_with_the_design_message(override, key, needle):
@@ -165,8 +165,8 @@ def test_failed_actuator_needs_its_sections(baseline, tmp_path):
 
 def test_no_freeplay_model_for_the_failed_ema(capsys):
     args = ["lco", str(BASELINE), "--actuator", "ema-failed"]
-    with pytest.raises(SystemExit):
-        main(args)
+    assert main(args) == 2  # argparse refuses the choice, one line
+    assert "invalid choice: 'ema-failed'" in capsys.readouterr().err
     gap = ["--set", "freeplay.gap_deg=0.3"]
     assert main(["simulate", str(BASELINE), "--speed", "50", "--nonlinear", "--actuator", "ema-failed", *gap]) == 2
     assert "no freeplay model" in capsys.readouterr().err

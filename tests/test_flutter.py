@@ -185,7 +185,14 @@ def test_reversal_lift_really_vanishes(literature):
 
 def test_json_contract(literature):
     out = flutter_sweep(literature).to_json()
-    assert set(out) == {"flutter_speed", "flutter_frequency_hz", "crossings", "divergence_speed", "reversal_speed"}
+    assert set(out) == {
+        "flutter_speed",
+        "flutter_frequency_hz",
+        "crossings",
+        "divergence_speed",
+        "reversal_speed",
+        "unstable_at_v_min",
+    }
     assert all(set(c) == {"speed", "frequency_hz", "mode", "kind"} for c in out["crossings"])
     assert out["crossings"][0]["kind"] == "onset"
 

@@ -182,7 +182,8 @@ def test_lco_cli_json_contract(capsys):
     out = json.loads(capsys.readouterr().out)
     assert set(out) == {"gap_deg", "linear_flutter_speed", "onset_speed", "points", "branches"}
     assert {p["speed"] for p in out["points"]} == {40.0, 60.0}
-    assert all(set(p) == {"speed", "amplitude_ratio", "amplitude_deg", "frequency_hz", "stable"} for p in out["points"])
+    keys = {"speed", "amplitude_ratio", "amplitude_deg", "frequency_hz", "stable", "linearly_unstable"}
+    assert all(set(p) == keys and p["linearly_unstable"] is False for p in out["points"])
     indices = sorted(i for b in out["branches"] for i in b)
     assert indices == list(range(len(out["points"])))
     assert out["gap_deg"] == 0.3 and out["onset_speed"] == 40.0

@@ -16,6 +16,7 @@ from numpy.typing import ArrayLike
 
 from aselin.analysis.loops import design_loops, loop_models, surface_inertia
 from aselin.design import Design
+from aselin.errors import InputError
 from aselin.models.actuator import actuator_lti, attach_inertia
 from aselin.models.ema import ema_drive, rigid_variant
 from aselin.models.sha import piston_inertia, sha_drive
@@ -36,14 +37,15 @@ __all__ = [
     "step_responses",
 ]
 
+MAX_FREQUENCIES = 100_000  # points of one frequency response
 FREQUENCY_HZ = np.logspace(-2, 3, 501)  # default grid of the stiffness and Bode plots [Hz]
 Kind = Literal["ema", "sha"]
 
 
 def _grid(frequency_hz: ArrayLike | None) -> np.ndarray:
     f = FREQUENCY_HZ if frequency_hz is None else np.asarray(frequency_hz, dtype=float)
-    if f.ndim != 1 or f.size == 0 or np.any(f <= 0) or not np.all(np.isfinite(f)):
-        raise ValueError("frequency_hz: expected a 1-D array of positive frequencies [Hz]")
+    if f.ndim != 1 or not 0 < f.size <= MAX_FREQUENCIES or np.any(f <= 0) or not np.all(np.isfinite(f)):
+        raise InputError("frequency_hz", f"expected a 1-D array of 1 to {MAX_FREQUENCIES:,} positive frequencies [Hz]")
     return f
 
 
@@ -73,10 +75,11 @@ class StiffnessResult:
             out[label] = {"magnitude": self.magnitude(label).tolist(), "phase_deg": self.phase_deg(label).tolist()}
         return out
 
-    def plot(self, axes=None):
+    def plot(self, ax=None):
+        """Magnitude and phase of S on two new axes, or on ``ax`` (a pair): (figure, axes)."""
         from aselin.plots.actuators import plot_stiffness
 
-        return plot_stiffness(self, axes=axes)
+        return plot_stiffness(self, axes=ax)
 
 
 def stiffness_of(sys: control.StateSpace, frequency_hz: np.ndarray) -> np.ndarray:
@@ -168,10 +171,12 @@ class LoopResponse:
     speed_phase_margin_deg: float
     position_phase_margin_deg: float
 
-    def plot(self, loop: Literal["speed", "position"] = "speed"):
-        from aselin.plots.actuators import plot_loop_bode
+    def plot(self, ax=None):
+        """Bode of the speed loop (left) and the position loop (right) on a new 2 x 2 grid, or on
+        ``ax`` (2 x 2 axes: magnitude above phase, one column per loop): (figure, axes)."""
+        from aselin.plots.actuators import plot_loop_bodes
 
-        return plot_loop_bode(self, loop)
+        return plot_loop_bodes(self, axes=ax)
 
 
 def loop_responses(design: Design, frequency_hz: ArrayLike | None = None) -> LoopResponse:
@@ -205,10 +210,10 @@ class RootLocus:
     zeros: np.ndarray  # complex [1/s]
     design_poles: np.ndarray  # closed-loop poles at k = 1
 
-    def plot(self, ax: Axes | None = None, *, xlim=None, ylim=None, title_suffix: str = ""):
+    def plot(self, ax: Axes | None = None):
         from aselin.plots.actuators import plot_root_locus
 
-        return plot_root_locus(self, ax=ax, xlim=xlim, ylim=ylim, title_suffix=title_suffix)
+        return plot_root_locus(self, ax=ax)
 
 
 def _root_locus(name: str, open_loop: control.StateSpace) -> RootLocus:
@@ -244,7 +249,7 @@ def freeplay_stiffness(
     from aselin.models.freeplay import deadzone_gain
 
     if kind not in {"ema", "sha"}:
-        raise ValueError(f"kind: got {kind!r}, expected 'ema' or 'sha'")
+        raise InputError("kind", f"got {kind!r}, expected 'ema' or 'sha'")
     f = _grid(frequency_hz)
     parts = ase_parts(design, kind)
     far = far_side_map(design, parts)
@@ -252,8 +257,8 @@ def freeplay_stiffness(
     for ratio in np.asarray(amplitude_ratios, dtype=float):
         gain = float(deadzone_gain(ratio))
         if gain <= 0:
-            raise ValueError(
-                f"amplitude_ratios: got {ratio}, expected A/delta > 1 (inside the gap there is no stiffness)"
+            raise InputError(
+                "amplitude_ratios", f"got {ratio}, expected A/delta > 1 (inside the gap there is no stiffness)"
             )
         sys = close_output_node(through_freeplay(parts.drive, far, gain), parts.hinge_inertia, f"{kind}_freeplay")
         labels.append(f"{kind}, A/δ = {ratio:g}")

@@ -18,10 +18,11 @@ from scipy.optimize import brentq
 
 from aselin.analysis.flutter import FlutterResult, flutter_sweep, speed_grid
 from aselin.design import Design, DesignError
+from aselin.errors import InputError
 from aselin.models.ase import ase_airspeed_model
 
 if TYPE_CHECKING:
-    from matplotlib.axes import Axes
+    pass
 
 __all__ = ["DamperResult", "critical_speed", "damper_design", "default_dampers", "required_speed"]
 
@@ -29,6 +30,7 @@ FAILED = "ema-failed"
 # A mode counts as unstable above this damping ratio below zero: the free surface's rigid
 # rotation sits exactly on the axis at V = 0 (see aselin.analysis.flutter.NEUTRAL).
 NEUTRAL = 1e-10
+MAX_DAMPERS = 1_000  # points of one damper curve (a flutter sweep each)
 DETAIL = 24  # samples of the curve between the grid points around the minimum damper
 
 
@@ -45,11 +47,8 @@ def default_dampers(n: int = 41) -> np.ndarray:
 
 
 def critical_speed(result: FlutterResult) -> float:
-    """The lowest speed at which an oscillatory mode is unstable [m/s]: the first flutter onset,
-    the lowest swept speed if a mode is unstable there already, +inf if the range is free."""
-    start = [p for p in result.unstable_at_start if abs(result.modes[0, p].imag) > 0]
-    if start:
-        return float(result.speed[0])
+    """The flutter speed as a number [m/s]: +inf when the range is flutter free (the lowest swept
+    speed when an oscillatory mode is unstable there already, see FlutterResult.flutter)."""
     return np.inf if result.flutter_speed is None else float(result.flutter_speed)
 
 
@@ -115,10 +114,11 @@ class DamperResult:
             "curve": {"damper": self.dampers.tolist(), "flutter_speed": [speed(v) for v in self.flutter_speeds]},
         }
 
-    def plot(self, axes: Axes | None = None, **kwargs):
+    def plot(self, ax=None):
+        """The curve and a zoom on the requirement, on two new axes or on ``ax`` (a pair)."""
         from aselin.plots.damper import plot_damper
 
-        return plot_damper([self], axes=axes, **kwargs)
+        return plot_damper([self], axes=ax)
 
 
 def stable_up_to(design: Design, damper: float, speed: float, n: int = 400) -> bool:
@@ -141,8 +141,14 @@ def damper_design(design: Design, dampers: ArrayLike | None = None) -> DamperRes
     if design.ema is None:
         raise DesignError("ema", "missing, expected a table: the failed actuator is the EMA")
     d = default_dampers() if dampers is None else np.asarray(dampers, dtype=float)
-    if d.ndim != 1 or d.size < 2 or np.any(~np.isfinite(d)) or np.any(d < 0) or np.any(np.diff(d) <= 0):
-        raise ValueError("dampers: expected at least two increasing values >= 0 [N m s/rad]")
+    if (
+        d.ndim != 1
+        or not 2 <= d.size <= MAX_DAMPERS
+        or np.any(~np.isfinite(d))
+        or np.any(d < 0)
+        or np.any(np.diff(d) <= 0)
+    ):
+        raise InputError("dampers", f"expected 2 to {MAX_DAMPERS} increasing values >= 0 [N m s/rad]")
     required = required_speed(design)
     grid = speed_grid(design)
     if not grid[-1] > required:

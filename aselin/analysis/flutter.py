@@ -20,6 +20,7 @@ from scipy.optimize import brentq
 from aselin.analysis.static import reversal_speed
 from aselin.analysis.tracking import mac, track_modes
 from aselin.design import Design, DesignError
+from aselin.errors import AIRSPEED, check_speeds
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.ase import ase_airspeed_model
 from aselin.models.wing import wing_airspeed_model
@@ -33,6 +34,23 @@ RTOL = 1e-12  # relative tolerance of the root-finding on speeds (the contract i
 # A root counts as unstable when its damping ratio is below -NEUTRAL: round-off leaves
 # the roots of a conservative system (V = 0) about 1e-16 |lambda| either side of the axis.
 NEUTRAL = 1e-10
+# ... and when its real part is above ROUNDOFF rho(A), rho the spectral radius: an eigenvalue
+# solver places a root only to about eps ||A|| (times its condition), ||A|| of the matrix as
+# LAPACK balances it, which for these models is within a small factor of rho (baseline EMA:
+# 3.5e3 against 3.1e3 1/s; a 1e8 N m s/rad hinge damper: 9.5e6 against 6e6 1/s). So a root
+# near zero (the rigid rotation of a free surface) has no meaningful sign below that, whatever
+# its damping ratio says: 7e-10 1/s for the baseline EMA, 1e-6 1/s with that damper.
+ROUNDOFF = 1e3 * np.finfo(float).eps
+
+
+def neutral_band(lam: np.ndarray, radius: np.ndarray | float) -> np.ndarray:
+    """The real part below which a root ``lam`` of a matrix of spectral radius ``radius`` is not unstable."""
+    return np.maximum(NEUTRAL * np.abs(lam), ROUNDOFF * np.asarray(radius))
+
+
+def spectral_radius(lam: np.ndarray) -> np.ndarray:
+    """max |lambda| over the last axis of a batch of eigenvalues."""
+    return np.abs(lam).max(axis=-1)
 
 
 @dataclass(frozen=True)
@@ -65,6 +83,12 @@ class FlutterResult:
     unstable_at_start: tuple[int, ...] = ()  # modes already unstable at the lowest speed (no onset to report)
 
     @property
+    def unstable_at_v_min(self) -> bool:
+        """A mode is unstable already at the lowest swept speed: the flutter (or divergence) speed
+        is that speed or lower, not a crossing found in the range."""
+        return bool(self.unstable_at_start)
+
+    @property
     def modes(self) -> np.ndarray:
         """(n, n_modes) eigenvalues of the physical modes [1/s]."""
         return self.eigenvalues[:, : self.n_modes]
@@ -83,7 +107,14 @@ class FlutterResult:
 
     @property
     def flutter(self) -> Crossing | None:
-        """The lowest-speed onset, or ``None`` when the range is flutter free."""
+        """The lowest speed at which an oscillatory mode is unstable: an oscillatory mode already
+        unstable at the lowest swept speed (an "onset" at that speed, the lowest-frequency such
+        mode), else the first onset; ``None`` when the range is flutter free."""
+        lam = self.modes[0]
+        already = [p for p in self.unstable_at_start if lam[p].imag != 0]
+        if already:
+            p = min(already, key=lambda q: abs(lam[q].imag))
+            return Crossing(float(self.speed[0]), abs(lam[p].imag) / (2 * np.pi), p, "onset")
         return next((c for c in self.crossings if c.kind == "onset"), None)
 
     @property
@@ -107,9 +138,16 @@ class FlutterResult:
             ],
             "divergence_speed": self.divergence_speed,
             "reversal_speed": self.reversal_speed,
+            "unstable_at_v_min": self.unstable_at_v_min,
         }
 
     # Plotting lives in aselin.plots; these delegate and return the matplotlib objects.
+    def plot(self, ax=None):
+        """V-f (top) and V-g (bottom) on two new axes, or on ``ax`` (a pair of axes): (figure, axes)."""
+        from aselin.plots.flutter import plot_vf_vg
+
+        return plot_vf_vg(self, axes=ax)
+
     def plot_vg(self, ax: Axes | None = None):
         from aselin.plots.flutter import plot_vg
 
@@ -138,12 +176,8 @@ def speed_grid(design: Design) -> np.ndarray:
 
 
 def _validated_speeds(speeds: ArrayLike) -> np.ndarray:
-    v = np.asarray(speeds, dtype=float)
-    if v.ndim != 1 or v.size < 2:
-        raise ValueError(f"speeds: shape {v.shape}, expected a 1-D grid of at least 2 airspeeds [m/s]")
-    if not np.all(np.isfinite(v)) or v[0] < 0 or np.any(np.diff(v) <= 0):
-        raise ValueError("speeds: expected finite, non-negative, strictly increasing airspeeds [m/s]")
-    return v
+    """A sweep grid: 2 to MAX_SWEEP_POINTS strictly increasing airspeeds in [0, 340] m/s."""
+    return check_speeds("speeds", speeds, bound=AIRSPEED, minimum=2, increasing=True)
 
 
 def locate_crossing(
@@ -167,6 +201,9 @@ def locate_crossing(
     lam0, lam1 = ends
     step = max(abs(lam1 - lam0), np.finfo(float).tiny)
 
+    def radius(v: float) -> float:
+        return float(spectral_radius(np.linalg.eigvals(matrix(v))))
+
     def follow(v: float) -> complex:
         lam, vec = np.linalg.eig(matrix(v))
         predicted = lam0 + (lam1 - lam0) * (v - v0) / (v1 - v0)
@@ -174,16 +211,15 @@ def locate_crossing(
         score = np.where((lam.imag >= 0) if upper else (lam.imag <= 0), score, -np.inf)
         return complex(lam[np.argmax(score)])
 
-    def real_part(v: float, band: float) -> float:
+    def real_part(v: float, banded: bool) -> float:
         lam = lam0 if v == v0 else lam1 if v == v1 else follow(v)
-        return lam.real - band * abs(lam)
+        return lam.real - (float(neutral_band(np.array(lam), radius(v))) if banded else 0.0)
 
     # Root-find on Re(lambda) itself when the ends bracket it; when an end lies in the
     # neutral band (a conservative system, an undamped coalescence) its sign is round-off,
     # so root-find on the edge of the band, the same test that classified the grid points.
-    clear = all(abs(lam.real) > NEUTRAL * abs(lam) for lam in ends)
-    band = 0.0 if clear else NEUTRAL
-    root = brentq(real_part, v0, v1, args=(band,), xtol=1e-12, rtol=RTOL)
+    banded = any(abs(lam.real) <= neutral_band(np.array(lam), radius(v)) for lam, v in zip(ends, (v0, v1), strict=True))
+    root = brentq(real_part, v0, v1, args=(banded,), xtol=1e-12, rtol=RTOL)
     return float(root), follow(root)
 
 
@@ -199,6 +235,7 @@ class TrackedSweep:
     vectors: np.ndarray  # (n_states, n_modes) eigenvectors of the physical modes at the first parameter
     n_modes: int
     parity: np.ndarray  # (n,) parity of the number of negative real roots (sign of det A)
+    band: np.ndarray  # (n,) ROUNDOFF rho(A): real parts below it have no meaningful sign
     unstable: np.ndarray  # (n, n_modes) bool
     crossings: tuple[tuple[float, complex, int, bool], ...]  # (parameter, root, mode, becomes unstable)
 
@@ -207,6 +244,7 @@ def track_family(matrix: Callable[[ArrayLike], np.ndarray], parameter: np.ndarra
     """Batched eigenvalues of ``matrix(parameter)``, MAC tracking, and every change of sign of a
     physical mode's real part located by root-finding (real roots through zero excluded)."""
     lam, vec = np.linalg.eig(matrix(parameter))
+    radii = spectral_radius(lam)  # (n,) the scale of each matrix's round-off
     order = track_modes(lam, vec)
 
     # Physical modes: upper half-plane or real at the first parameter, by frequency there.
@@ -225,7 +263,7 @@ def track_family(matrix: Callable[[ArrayLike], np.ndarray], parameter: np.ndarra
     # divergence brackets from flutter brackets without any tolerance.
     parity = np.count_nonzero((lam.imag == 0) & (lam.real < 0), axis=1) % 2
     modes = lam[:, :n_modes]
-    unstable = modes.real > NEUTRAL * np.abs(modes)
+    unstable = modes.real > neutral_band(modes, radii[:, None])
     crossings = []
     for k, p in zip(*np.nonzero(unstable[1:] != unstable[:-1]), strict=True):
         ends = (complex(lam[k, p]), complex(lam[k + 1, p]))
@@ -242,7 +280,9 @@ def track_family(matrix: Callable[[ArrayLike], np.ndarray], parameter: np.ndarra
         )
         crossings.append((where, root, int(p), bool(unstable[k + 1, p])))
     crossings.sort(key=lambda c: c[0])
-    return TrackedSweep(parameter, lam, vec[0][:, order[0, :n_modes]], n_modes, parity, unstable, tuple(crossings))
+    return TrackedSweep(
+        parameter, lam, vec[0][:, order[0, :n_modes]], n_modes, parity, ROUNDOFF * radii, unstable, tuple(crossings)
+    )
 
 
 def sweep_model(
@@ -265,19 +305,23 @@ def sweep_model(
         n_modes=tracked.n_modes,
         mode_labels=labels,
         crossings=crossings,
-        divergence_speed=_divergence(model, v, tracked.eigenvalues, tracked.parity),
+        divergence_speed=_divergence(model, v, tracked),
         reversal_speed=reversal,
         title=title,
         unstable_at_start=tuple(int(p) for p in np.flatnonzero(tracked.unstable[0])),
     )
 
 
-def _divergence(model: AirspeedModel, v: np.ndarray, lam: np.ndarray, parity: np.ndarray) -> float | None:
-    """Lowest speed where a real eigenvalue crosses zero into the right half-plane.
+def _divergence(model: AirspeedModel, v: np.ndarray, tracked: TrackedSweep) -> float | None:
+    """Lowest speed where a real eigenvalue crosses zero into the right half-plane; the lowest
+    swept speed when one is there already.
 
-    ``parity`` (of the number of negative real roots) is the sign of det A(V); the
+    The parity of the number of negative real roots is the sign of det A(V); the
     crossing is located by root-finding on det A(V) itself.
     """
+    lam, parity = tracked.eigenvalues, tracked.parity
+    if np.any((lam[0].imag == 0) & (lam[0].real > tracked.band[0])):
+        return float(v[0])
     positive = np.count_nonzero((lam.imag == 0) & (lam.real > 0), axis=1)
     for k in np.flatnonzero(parity[1:] != parity[:-1]):
         if positive[k + 1] > positive[k]:

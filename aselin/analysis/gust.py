@@ -12,7 +12,8 @@ from typing import TYPE_CHECKING
 import control
 import numpy as np
 
-from aselin.design import Design, DesignError
+from aselin.design import Design, DesignError, Gust
+from aselin.errors import FLIGHT_SPEED, POSITIVE_TIME, InputError, check_finite_response, check_samples
 from aselin.models.ase import ase_lti
 
 if TYPE_CHECKING:
@@ -102,10 +103,11 @@ class GustResponse:
     def to_csv(self) -> str:
         return history_csv(self, ("w_gust_m_per_s", self.w_gust))
 
-    def plot(self, axes=None):
+    def plot(self, ax=None):
+        """z, theta and beta against time on three new axes, or on ``ax`` (three): (figure, axes)."""
         from aselin.plots.gust import plot_gust_responses
 
-        return plot_gust_responses([self], axes=axes)
+        return plot_gust_responses([self], axes=ax)
 
 
 def gust_response(
@@ -125,27 +127,26 @@ def gust_response(
     """
     if design.control_surface is None:
         raise DesignError("control_surface", "missing, expected a table: the gust response reports beta")
-    if not (np.isfinite(speed) and speed > 0):
-        raise ValueError(f"speed: got {speed}, expected a positive airspeed [m/s]")
+    speed = FLIGHT_SPEED.validate("speed", speed)
     gust = design.gust
     if amplitude is None or length is None:
         if gust is None:
             raise DesignError("gust", "missing, expected a table (or give the gust amplitude and length)")
         amplitude = gust.amplitude if amplitude is None else amplitude
         length = gust.length if length is None else length
-    if not (amplitude >= 0 and length > 0):
-        raise ValueError(f"gust: got amplitude {amplitude} m/s and length {length} m, expected >= 0 and > 0")
+    gust = Gust(amplitude=amplitude, length=length)  # checked like the design's [gust]
+    amplitude, length = gust.amplitude, gust.length
     duration = length / speed
-    t_end = max(5.0, 4 * duration) if t_end is None else t_end
-    dt = min(duration / 100, 2e-3) if dt is None else dt
-    if not (t_end > 0 and dt > 0):
-        raise ValueError(f"t_end, dt: got {t_end}, {dt}, expected positive times [s]")
+    t_end = max(5.0, 4 * duration) if t_end is None else POSITIVE_TIME.validate("t_end", t_end)
+    dt = min(duration / 100, 2e-3) if dt is None else POSITIVE_TIME.validate("dt", dt)
+    check_samples("t_end", t_end, dt)
     t = np.arange(0.0, t_end + 0.5 * dt, dt)
     w = one_minus_cosine(t, amplitude, duration)
     sys = ase_lti(design, speed, actuator)
     u = np.vstack([np.zeros_like(t), w])  # beta_cmd, w_gust
     response = control.forced_response(sys, t, u)
     y = np.asarray(response.outputs)
+    check_finite_response(y, speed, t_end)
     rows = [sys.output_labels.index(s) for s in SIGNALS]
     return GustResponse(
         t=t,
@@ -180,7 +181,7 @@ def amplitude_spectrum(t: np.ndarray, signal: np.ndarray, label: str = "") -> Sp
     x = np.asarray(signal, dtype=float)
     dt = np.diff(t)
     if t.size < 8 or not np.allclose(dt, dt[0], rtol=1e-6):
-        raise ValueError("t: expected at least 8 uniformly spaced samples")
+        raise InputError("t", "expected at least 8 uniformly spaced samples")
     window = np.hanning(x.size)
     spectrum = np.fft.rfft((x - x.mean()) * window)
     amplitude = 2 * np.abs(spectrum) / window.sum()

@@ -27,8 +27,9 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike
 
-from aselin.analysis.flutter import flutter_sweep
+from aselin.analysis.flutter import flutter_sweep, neutral_band, spectral_radius
 from aselin.design import Design, DesignError
+from aselin.errors import check_speeds
 from aselin.models.ase import ase_airspeed_model
 from aselin.models.freeplay import gain_amplitude
 
@@ -64,6 +65,9 @@ class LcoResult:
     linear_flutter_speed: float | None  # [m/s], without freeplay
     points: tuple[LcoPoint, ...]
     branches: tuple[tuple[int, ...], ...]  # indices into points, each branch by increasing speed
+    # speeds analysed at which the linear model (the gap closed) is unstable or neutral: any
+    # motion large enough grows without bound, so no cycle is reported there
+    unstable_speeds: tuple[float, ...] = ()
 
     @property
     def onset_speed(self) -> float | None:
@@ -71,22 +75,47 @@ class LcoResult:
         return min((p.speed for p in self.points), default=None)
 
     def to_json(self) -> dict[str, object]:
-        """The JSON contract of ``aselin lco --json``."""
-        return {
-            "gap_deg": self.gap_deg,
-            "linear_flutter_speed": self.linear_flutter_speed,
-            "onset_speed": self.onset_speed,
-            "points": [
+        """The JSON contract of ``aselin lco --json``: the cycles and, at a speed where the linear
+        model is unstable, one point ``"linearly_unstable": true`` with null amplitude, frequency
+        and stability, by increasing speed (``branches`` index into these points)."""
+        rows = [
+            (
+                p.speed,
+                i,
                 {
                     "speed": p.speed,
                     "amplitude_ratio": p.amplitude_ratio,
                     "amplitude_deg": p.amplitude_deg,
                     "frequency_hz": p.frequency_hz,
                     "stable": p.stable,
-                }
-                for p in self.points
-            ],
-            "branches": [list(b) for b in self.branches],
+                    "linearly_unstable": False,
+                },
+            )
+            for i, p in enumerate(self.points)
+        ]
+        rows += [
+            (
+                v,
+                len(self.points) + k,
+                {
+                    "speed": v,
+                    "amplitude_ratio": None,
+                    "amplitude_deg": None,
+                    "frequency_hz": None,
+                    "stable": None,
+                    "linearly_unstable": True,
+                },
+            )
+            for k, v in enumerate(self.unstable_speeds)
+        ]
+        rows.sort(key=lambda row: (row[0], row[1]))
+        position = {i: j for j, (_, i, _) in enumerate(rows)}
+        return {
+            "gap_deg": self.gap_deg,
+            "linear_flutter_speed": self.linear_flutter_speed,
+            "onset_speed": self.onset_speed,
+            "points": [row for _, _, row in rows],
+            "branches": [[position[i] for i in b] for b in self.branches],
         }
 
     def plot(self, ax: Axes | None = None):
@@ -211,8 +240,19 @@ def default_speeds(design: Design, linear_flutter: float | None, n: int = 60) ->
     return np.linspace(max(design.sweep.v_min, 1.0), top, n)
 
 
+def linearly_unstable(a: np.ndarray) -> bool:
+    """The state matrix has a root on or right of the imaginary axis (to round-off)."""
+    lam = np.linalg.eigvals(a)
+    return bool(np.any(lam.real > -neutral_band(lam, spectral_radius(lam))))
+
+
 def lco_analysis(design: Design, *, actuator: str | None = None, speeds: ArrayLike | None = None) -> LcoResult:
-    """Describing-function LCOs of the design's hinge freeplay at each speed [m/s]."""
+    """Describing-function LCOs of the design's hinge freeplay at each speed [m/s] (at most
+    :data:`aselin.errors.MAX_SPEEDS` of them, each in (0, 340]).
+
+    At a speed where the linear model (the gap closed) is unstable or neutral, any motion large
+    enough grows without bound: no cycle is reported there, the speed is listed in
+    ``unstable_speeds``."""
     if design.control_surface is None:
         raise DesignError("control_surface", "missing, expected a table: the freeplay is at its hinge")
     kind = design.actuator if actuator is None else actuator
@@ -222,12 +262,14 @@ def lco_analysis(design: Design, *, actuator: str | None = None, speeds: ArrayLi
     free = ase_airspeed_model(design, kind, contact=0.0)
     held = ase_airspeed_model(design, kind, contact=1.0)
     linear = flutter_sweep(design, actuator=kind).flutter_speed
-    v = default_speeds(design, linear) if speeds is None else np.asarray(speeds, dtype=float)
-    if v.ndim != 1 or v.size == 0 or np.any(~np.isfinite(v)) or np.any(v <= 0):
-        raise ValueError("speeds: expected positive airspeeds [m/s]")
+    v = default_speeds(design, linear) if speeds is None else check_speeds("speeds", speeds)
     points: list[LcoPoint] = []
+    unstable: list[float] = []
     delta_deg = gap_deg / 2
     for speed in v:
+        if linearly_unstable(held.state_matrix(speed)):
+            unstable.append(float(speed))
+            continue
         for gain, root, mode, destabilising in axis_crossings(free.state_matrix(speed), held.state_matrix(speed)):
             ratio = gain_amplitude(gain)
             points.append(
@@ -242,4 +284,4 @@ def lco_analysis(design: Design, *, actuator: str | None = None, speeds: ArrayLi
                     mode=mode,
                 )
             )
-    return LcoResult(kind, gap_deg, v, linear, tuple(points), _link(points, v))
+    return LcoResult(kind, gap_deg, v, linear, tuple(points), _link(points, v), tuple(unstable))

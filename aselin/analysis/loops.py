@@ -374,7 +374,15 @@ def _solver(problem: _Problem) -> _Solver:
         "loops",
         "ipopt",
         {"x": z, "p": wbs, "f": -z[1], "g": ca.vertcat(*eq, *ineq)},
-        {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-9, "ipopt.max_iter": 150},
+        {
+            "ipopt.print_level": 0,
+            "print_time": False,
+            "ipopt.sb": "yes",
+            "ipopt.tol": 1e-9,
+            "ipopt.max_iter": 150,
+            # NaN at a trial point only makes IPOPT backtrack; the result is measured again anyway
+            "show_eval_warnings": False,
+        },
     )
     return _Solver(problem, nlp, len(eq), len(ineq))
 

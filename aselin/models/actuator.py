@@ -18,6 +18,8 @@ from __future__ import annotations
 import control
 import numpy as np
 
+from aselin.errors import InputError
+
 __all__ = ["actuator_lti", "attach_inertia", "close_output_node", "static_gain"]
 
 NODE_INPUTS = ("beta_act", "beta_act_dot")
@@ -49,7 +51,7 @@ def attach_inertia(
 ) -> control.StateSpace:
     """The drive with an output node of inertia ``inertia`` [kg m^2] and torque input ``T_ext``."""
     if not inertia > 0:
-        raise ValueError(f"inertia: got {inertia}, expected a positive output inertia [kg m^2]")
+        raise InputError("inertia", f"got {inertia}, expected a positive output inertia [kg m^2]")
     return control.interconnect(
         [drive, _node_block(inertia)],
         inplist=inputs,
@@ -74,7 +76,9 @@ def close_output_node(drive: control.StateSpace, inertia: float, name: str) -> c
     i_cmd, i_pos, i_vel = (drive.input_labels.index(s) for s in ("beta_cmd", *NODE_INPUTS))
     d_vel = drive.D[t, i_vel]
     if not d_vel < 0:
-        raise ValueError("a massless output node needs damping across the drive train (dT_act/dbeta_act_dot < 0)")
+        raise InputError(
+            "drive", "a massless output node needs damping across the drive train (dT_act/dbeta_act_dot < 0)"
+        )
     a, b, c, d = drive.A, drive.B, drive.C, drive.D
     # beta_act_dot = -(C_t x + D_t,pos beta_act + D_t,cmd beta_cmd + T_ext) / D_t,vel
     rate_x = -c[t] / d_vel
@@ -138,9 +142,9 @@ def actuator_lti(design, kind: str, *, rigid: bool = False) -> control.StateSpac
         if design.sha is None:
             raise DesignError("sha", "missing, expected a table: the design has no SHA")
         if rigid:
-            raise ValueError("rigid: only the EMA has a drive-train mode to remove")
+            raise InputError("rigid", "only the EMA has a drive-train mode to remove")
         return close_output_node(sha_drive(design.sha), piston_inertia(design.sha), "sha")
-    raise ValueError(f"kind: got {kind!r}, expected 'ema' or 'sha'")
+    raise InputError("kind", f"got {kind!r}, expected 'ema' or 'sha'")
 
 
 def through_freeplay(drive: control.StateSpace, far_side: np.ndarray, gain: float) -> control.StateSpace:
@@ -153,7 +157,7 @@ def through_freeplay(drive: control.StateSpace, far_side: np.ndarray, gain: floa
     the drive train's, and its position sensor sees the mix. Same inputs, outputs and states.
     """
     if not 0.0 <= gain <= 1.0:
-        raise ValueError(f"gain: got {gain}, expected a describing-function gain in [0, 1]")
+        raise InputError("gain", f"got {gain}, expected a describing-function gain in [0, 1]")
     a, b, c, d = (np.asarray(m, dtype=float) for m in (drive.A, drive.B, drive.C, drive.D))
     node = [drive.input_labels.index(s) for s in NODE_INPUTS]
     far = (1.0 - gain) * np.asarray(far_side, dtype=float).reshape(2, a.shape[0])

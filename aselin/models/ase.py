@@ -18,6 +18,7 @@ import control
 import numpy as np
 
 from aselin.design import Design, DesignError
+from aselin.errors import InputError
 from aselin.models.actuator import NODE_INPUTS, through_freeplay
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.wing import OUTPUTS, wing_airspeed_model, wing_lti
@@ -71,12 +72,12 @@ def ase_parts(design: Design, actuator: str | None = None, *, held: tuple[int, i
         raise DesignError("control_surface", "missing, expected a table: an actuator needs a surface to hold")
     kind = design.actuator if actuator is None else actuator
     if kind not in ACTUATORS:
-        raise ValueError(f"actuator: got {kind!r}, expected one of {', '.join(ACTUATORS)}")
+        raise InputError("actuator", f"got {kind!r}, expected one of {', '.join(ACTUATORS)}")
     for needed in {"spring": (), "ema-failed": ("ema", "failure")}.get(kind, (kind,)):
         if getattr(design, needed) is None:
             raise DesignError(needed, f"missing, expected a table: the {kind} hinge needs it")
     if held is not None and kind != "ema":
-        raise ValueError(f"held: only the EMA has saturations in the model, not the {kind}")
+        raise InputError("held", f"only the EMA has saturations in the model, not the {kind}")
     if kind == "spring":
         return AseParts("spring", _spring_drive(design), 0.0, np.zeros(0))
     if kind == "ema-failed":
@@ -196,9 +197,9 @@ def ase_airspeed_model(
     """
     parts = ase_parts(design, actuator, held=held)
     if not 0.0 <= contact <= 1.0:
-        raise ValueError(f"contact: got {contact}, expected a describing-function gain in [0, 1]")
+        raise InputError("contact", f"got {contact}, expected a describing-function gain in [0, 1]")
     if contact < 1.0 and parts.actuator == "ema-failed":
-        raise ValueError("freeplay is not modelled for the failed EMA")
+        raise InputError("actuator", "got 'ema-failed': freeplay is not modelled for the failed EMA")
     drive = through_freeplay(parts.drive, far_side_map(design, parts), contact) if contact < 1.0 else parts.drive
     wing = wing_airspeed_model(design, hinge_spring=False, hinge_inertia=parts.hinge_inertia, rate_output=True)
     ad, bd, cd, dd = (np.asarray(m, dtype=float) for m in (drive.A, drive.B, drive.C, drive.D))

@@ -18,6 +18,7 @@ import control
 import numpy as np
 
 from aselin.design import Ema, EmaGains, Failure
+from aselin.errors import InputError
 from aselin.models.actuator import NODE_INPUTS, static_gain
 
 __all__ = [
@@ -144,7 +145,7 @@ def saturated_drive(ema: Ema, gains: EmaGains, speed: int, current: int) -> cont
     commands before their limits, whose crossings of the limits switch between regions).
     """
     if speed not in HELD or current not in HELD:
-        raise ValueError(f"speed, current: got {speed}, {current}, expected -1, 0 or 1")
+        raise InputError("speed, current", f"got {speed}, {current}, expected -1, 0 or 1")
     drive = _open_drive(ema, gains)
     a, b, c, d = (np.asarray(m, dtype=float) for m in (drive.A, drive.B, drive.C, drive.D))
     n_ext = 1 + len(NODE_INPUTS)

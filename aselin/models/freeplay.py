@@ -18,6 +18,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
+from aselin.errors import InputError
+
 __all__ = ["FreeplayNonlinearity", "deadzone", "deadzone_gain", "gain_amplitude"]
 
 
@@ -38,7 +40,7 @@ def deadzone_gain(amplitude_ratio: ArrayLike) -> np.ndarray:
 def gain_amplitude(gain: float) -> float:
     """The amplitude ratio A/delta whose describing function is ``gain`` (0 < gain < 1)."""
     if not 0.0 < gain < 1.0:
-        raise ValueError(f"gain: got {gain}, expected a describing-function value strictly between 0 and 1")
+        raise InputError("gain", f"got {gain}, expected a describing-function value strictly between 0 and 1")
     # N(a) ~ 1 - 4/(pi a) for large a: bracket up to well past that.
     high = max(10.0, 8.0 / (np.pi * (1.0 - gain)))
     return float(brentq(lambda a: float(deadzone_gain(a)) - gain, 1.0, high, xtol=1e-12, rtol=1e-12))
@@ -51,7 +53,7 @@ class FreeplayNonlinearity(control.DescribingFunctionNonlinearity):
     def __init__(self, gap: float, stiffness: float = 1.0):
         super().__init__()
         if not (np.isfinite(gap) and gap >= 0):
-            raise ValueError(f"gap: got {gap}, expected a total angular gap >= 0 [rad]")
+            raise InputError("gap", f"got {gap}, expected a total angular gap >= 0 [rad]")
         self.delta = 0.5 * gap
         self.stiffness = stiffness
 

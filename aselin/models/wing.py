@@ -15,6 +15,7 @@ import control
 import numpy as np
 
 from aselin.design import Design
+from aselin.errors import InputError
 from aselin.models.aero import StripCoefficients, strip_coefficients
 from aselin.models.airspeed import AirspeedModel
 
@@ -158,7 +159,7 @@ def wing_lti(
     ``hinge_spring`` and ``hinge_inertia`` are those of :func:`wing_matrices`.
     """
     if not np.isfinite(speed) or speed < 0:
-        raise ValueError(f"speed: got {speed}, expected a finite airspeed >= 0 [m/s]")
+        raise InputError("speed", f"got {speed}, expected a finite airspeed >= 0 [m/s]")
     wm = wing_matrices(design, hinge_spring=hinge_spring, hinge_inertia=hinge_inertia)
     n = wm.n
     m_inv = np.linalg.inv(wm.mass)

@@ -107,9 +107,20 @@ def plot_step(result: StepResponse, ax: Axes | None = None, *, title: str | None
     return fig, ax
 
 
-def plot_loop_bode(result: LoopResponse, loop: Literal["speed", "position"]) -> tuple[Figure, np.ndarray]:
+def plot_loop_bodes(result: LoopResponse, axes=None) -> tuple[Figure, np.ndarray]:
+    """Both loops side by side: the speed loop's Bode (left column), the position loop's (right)."""
+    if axes is None:
+        fig, axes = plt.subplots(2, 2, figsize=(12.0, 6.5), sharex=True, layout="constrained")
+    else:
+        fig = axes[0, 0].figure
+    for column, loop in enumerate(("speed", "position")):
+        plot_loop_bode(result, loop, axes=axes[:, column])
+    return fig, axes
+
+
+def plot_loop_bode(result: LoopResponse, loop: Literal["speed", "position"], axes=None) -> tuple[Figure, np.ndarray]:
     """Open loop L and closed loop T of one EMA loop, with the phase margin marked."""
-    fig, axes = _bode_axes(None)
+    fig, axes = _bode_axes(axes)
     f = result.frequency_hz
     open_, closed = (
         (result.speed_open, result.speed_closed) if loop == "speed" else (result.position_open, result.position_closed)

@@ -103,9 +103,12 @@ def plot_vf(result: FlutterResult, ax: Axes | None = None) -> tuple[Figure, Axes
     return fig, ax
 
 
-def plot_vf_vg(result: FlutterResult) -> tuple[Figure, np.ndarray]:
+def plot_vf_vg(result: FlutterResult, axes=None) -> tuple[Figure, np.ndarray]:
     """The V-f (top) and V-g (bottom) pair of the seed's figures 2.3-2.5 and B.0.4-B.0.6."""
-    fig, axes = plt.subplots(2, 1, figsize=(7.0, 7.0), sharex=True, layout="constrained")
+    if axes is None:
+        fig, axes = plt.subplots(2, 1, figsize=(7.0, 7.0), sharex=True, layout="constrained")
+    else:
+        fig = axes[0].figure
     plot_vf(result, ax=axes[0])
     plot_vg(result, ax=axes[1])
     axes[0].set_xlabel("")

@@ -10,6 +10,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from aselin.errors import InputError
 from aselin.plots.style import actuator_color, actuator_name, axes_or_new, case_color, finish
 
 if TYPE_CHECKING:
@@ -24,8 +25,15 @@ _ROWS = (
 )
 
 
+def _default_title(response: GustResponse | NonlinearResponse) -> str:
+    hinge = f"{actuator_name(response.actuator)} hinge"
+    if hasattr(response, "half_gap"):  # a NonlinearResponse
+        return f"Nonlinear response, {np.degrees(2 * response.half_gap):g}° freeplay ({hinge})"
+    return f"1-cosine gust w_0 = {response.amplitude:g} m/s, L_g = {response.length:g} m ({hinge})"
+
+
 def plot_gust_responses(
-    responses: Sequence[GustResponse],
+    responses: Sequence[GustResponse | NonlinearResponse],
     axes=None,
     *,
     labels: Sequence[str] | None = None,
@@ -46,10 +54,7 @@ def plot_gust_responses(
     for ax, (_, ylabel, _) in zip(axes, _ROWS, strict=True):
         finish(ax, "", ylabel)
     axes[-1].set_xlabel("time t [s]")
-    r0 = responses[0]
-    axes[0].set_title(
-        title or f"1-cosine gust w_0 = {r0.amplitude:g} m/s, L_g = {r0.length:g} m ({actuator_name(r0.actuator)} hinge)"
-    )
+    axes[0].set_title(title or _default_title(responses[0]))
     axes[0].legend(fontsize=8, loc="upper right")
     return fig, axes
 
@@ -93,7 +98,7 @@ def plot_limited_response(
     """The EMA with its current and speed limits against the same EMA with linear loops:
     surface rotation, current command and speed command, the limits dashed."""
     if limited.commands is None or linear.commands is None:
-        raise ValueError("plot_limited_response: expected two EMA responses (with their commands)")
+        raise InputError("plot_limited_response", "expected two EMA responses (with their commands)")
     fig, axes = plt.subplots(3, 1, figsize=(7.5, 8.0), sharex=True, layout="constrained")
     cases = ((linear, "linear loops (no limits)", "tab:gray"), (limited, "current and speed limited", "tab:blue"))
     for r, label, color in cases:

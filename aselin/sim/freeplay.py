@@ -22,7 +22,8 @@ import scipy.linalg
 from scipy.optimize import brentq
 
 from aselin.analysis.gust import SIGNALS, Peaks, history_csv, history_json
-from aselin.design import Design, DesignError
+from aselin.design import Design, DesignError, Gust
+from aselin.errors import AIRSPEED, POSITIVE_TIME, Bound, InputError, check_finite_response, check_samples
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.ase import ase_airspeed_model, ase_parts, far_side_map
 
@@ -89,10 +90,11 @@ class NonlinearResponse:
     def to_csv(self) -> str:
         return history_csv(self, ("relative_rotation_rad", self.relative))
 
-    def plot(self, axes=None):
+    def plot(self, ax=None):
+        """z, theta and beta against time on three new axes, or on ``ax`` (three): (figure, axes)."""
         from aselin.plots.gust import plot_gust_responses
 
-        return plot_gust_responses([self], axes=axes)
+        return plot_gust_responses([self], axes=ax)
 
 
 def _extract_lco(t: np.ndarray, delta_t: np.ndarray, half_gap: float) -> Lco:
@@ -293,19 +295,26 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
     kind = design.actuator if actuator is None else actuator
     if kind == "ema-failed":
         raise DesignError("hinge.actuator", "got 'ema-failed', expected 'spring', 'ema' or 'sha': no freeplay model")
-    if not (np.isfinite(speed) and speed >= 0 and t_end > 0 and dt > 0):
-        raise ValueError("speed, t_end, dt: expected speed >= 0 [m/s] and positive times [s]")
-    if not (np.isfinite(command_amplitude) and command_frequency_hz > 0):
-        raise ValueError("command: expected a finite amplitude [rad] and a positive frequency [Hz]")
+    speed = AIRSPEED.validate("speed", speed)
+    beta0 = Bound(unit="rad").validate("beta0", beta0)
+    t_end, dt = POSITIVE_TIME.validate("t_end", t_end), POSITIVE_TIME.validate("dt", dt)
+    check_samples("t_end", t_end, dt)
+    command_amplitude = Bound(unit="rad").validate("command_amplitude", command_amplitude)
+    command_frequency_hz = Bound(0.0, None, low_open=True, unit="Hz").validate(
+        "command_frequency_hz", command_frequency_hz
+    )
     pieces = _Pieces(design, kind, speed, saturate=saturate)
     n, delta = pieces.n, pieces.delta
 
     amplitude = 0.0 if gust_amplitude is None else float(gust_amplitude)
     if amplitude:
         length = gust_length if gust_length is not None else (design.gust.length if design.gust else None)
-        if length is None or not length > 0 or not speed > 0:
-            raise ValueError("gust: expected a positive gust length [m] and airspeed [m/s]")
-        t_gust = length / speed
+        if length is None:
+            raise DesignError("gust", "missing, expected a table (or give the gust length)")
+        if not speed > 0:
+            raise InputError("speed", "got 0.0, expected a positive airspeed [m/s]: the gust is carried by the flow")
+        gust = Gust(amplitude=amplitude, length=length)  # checked like the design's [gust]
+        t_gust = gust.length / speed
     else:
         t_gust = 0.0
     omega = 2 * np.pi / t_gust if t_gust else 0.0
@@ -408,7 +417,11 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
             s, entered = crossing
             immediate = immediate + 1 if s == 0.0 else 0
             if immediate > 8:
-                raise RuntimeError(f"the motion slides on a switching surface at t = {t:.6g} s ({region} -> {entered})")
+                raise InputError(
+                    "simulation",
+                    f"the motion slides on a switching surface at t = {t:.6g} s ({region} -> {entered}), "
+                    "which the piecewise-linear simulation does not model",
+                )
             z = scipy.linalg.expm(system(key) * s) @ z
             t += s
             if entered[0] != region[0]:
@@ -420,6 +433,7 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
         regions.append(region)
     first = pieces.model((GAP, 0, 0))
     x = samples[:, :n]
+    check_finite_response(x, speed, t_end)
     y = x @ first.c.T
     out = {name: y[:, first.outputs.index(name)] for name in SIGNALS}
     relative = x @ pieces.g

@@ -1,0 +1,191 @@
+"""Where aselin writes: never over what it did not write, never half a file.
+
+- A report directory (``aselin report --out DIR``, ``--compare``) is written only when DIR does
+  not exist, is empty, or holds an earlier aselin report, recognised by the marker file
+  :data:`REPORT_MARKER` that only aselin writes. It is filled in a temporary sibling and put in
+  place by renames once complete, so an interrupted run leaves the previous report as it was;
+  the temporary folders of a run that was killed outright are removed by the next run into the
+  same place.
+- A CSV file (``--csv FILE``) is written only when FILE does not exist or holds an earlier
+  aselin CSV (its header line is one aselin writes), through a temporary sibling and a rename.
+- No output may be an input: a report directory may not contain the design file, a CSV may not
+  be it.
+
+Every refusal and every failure to write is an :class:`aselin.errors.InputError` naming the
+output, before any computation when the caller checks first.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import shutil
+import tempfile
+from collections.abc import Callable, Iterable
+from pathlib import Path
+
+from aselin.errors import InputError
+
+__all__ = ["REPORT_MARKER", "check_csv_target", "check_report_dir", "write_csv", "write_report_dir"]
+
+REPORT_MARKER = ".aselin-report"
+_MARKER_TEXT = "aselin report: this directory is replaced whole by the next aselin report written here\n"
+_WRITING = "aselin report being written by process "
+# aselin's CSV histories: t_s first, the responses' columns last (aselin.analysis.gust.history_csv)
+_CSV_HEADER = re.compile(r"t_s(,[a-z_]+)*,z_tip_m,theta_tip_rad,beta_rad")
+
+
+def _resolved(path: Path | str) -> Path:
+    return Path(path).expanduser().resolve()
+
+
+def _is_report(folder: Path) -> bool:
+    marker = folder / REPORT_MARKER
+    try:
+        return marker.is_file() and marker.read_text(encoding="utf-8").startswith("aselin report")
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    return path == folder or folder in path.parents
+
+
+def check_report_dir(out: Path | str, inputs: Iterable[Path | str | None] = (), *, key: str = "out") -> Path:
+    """The resolved report directory ``out``, or :class:`InputError` when writing there could
+    destroy something aselin did not write (see the module docstring)."""
+    folder = _resolved(out)
+    for source in inputs:
+        if source is not None and _inside(_resolved(source), folder):
+            raise InputError(key, f"got {out}, which holds the input {source}: a report directory is replaced whole")
+    if folder.exists() or folder.is_symlink():
+        if not folder.is_dir() or folder.is_symlink():
+            raise InputError(key, f"got {out}, which is not a directory: expected a new or report directory")
+        try:
+            empty = next(folder.iterdir(), None) is None
+        except OSError as err:
+            raise InputError(key, f"cannot read {out} ({err.strerror or err})") from None
+        if not empty and not _is_report(folder):
+            raise InputError(
+                key,
+                f"got {out}, a directory that is not empty and holds no aselin report ({REPORT_MARKER}): "
+                "expected a new, empty or earlier report directory; nothing was touched",
+            )
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise InputError(key, f"cannot create {folder.parent} ({err.strerror or err})") from None
+    if not os.access(folder.parent, os.W_OK | os.X_OK):
+        raise InputError(key, f"cannot write in {folder.parent} (permission denied)")
+    return folder
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _remove_stale(folder: Path) -> None:
+    """Temporary siblings of ``folder`` left by a report run that was killed: aselin's marker
+    inside, and no live process writing them."""
+    for candidate in folder.parent.glob(f".{folder.name}.*"):
+        if candidate.suffix not in {".tmp", ".old"} or not candidate.is_dir() or candidate.is_symlink():
+            continue
+        marker = candidate / REPORT_MARKER
+        try:
+            text = marker.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError):
+            continue
+        if text.startswith(_WRITING):
+            pid = text[len(_WRITING) :].split()[0]
+            if pid.isdigit() and _alive(int(pid)):
+                continue
+        elif not text.startswith("aselin report"):
+            continue
+        shutil.rmtree(candidate, ignore_errors=True)
+
+
+def write_report_dir(
+    out: Path | str, fill: Callable[[Path], None], inputs: Iterable[Path | str | None] = (), *, key: str = "out"
+) -> Path:
+    """Check ``out`` (:func:`check_report_dir`), let ``fill`` write a new directory, then put it
+    in place of ``out``; on any failure or interruption the previous ``out`` stays as it was."""
+    folder = check_report_dir(out, inputs, key=key)
+    _remove_stale(folder)
+    try:
+        work = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".tmp", dir=folder.parent))
+    except OSError as err:
+        raise InputError(key, f"cannot write in {folder.parent} ({err.strerror or err})") from None
+    try:
+        (work / REPORT_MARKER).write_text(f"{_WRITING}{os.getpid()}\n", encoding="utf-8")
+        fill(work)
+        (work / REPORT_MARKER).write_text(_MARKER_TEXT, encoding="utf-8")
+        os.chmod(work, 0o755)
+        _replace_dir(work, folder)
+    except BaseException:
+        shutil.rmtree(work, ignore_errors=True)
+        raise
+    return folder
+
+
+def _replace_dir(new: Path, out: Path) -> None:
+    """Put ``new`` in place of ``out``: two renames, the old report removed only after."""
+    if out.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
+        old.rmdir()
+        out.rename(old)
+        new.rename(out)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        new.rename(out)
+
+
+def check_csv_target(path: Path | str, inputs: Iterable[Path | str | None] = (), *, key: str = "csv") -> Path:
+    """The resolved CSV path, or :class:`InputError` when it is an input, a directory, a file
+    aselin did not write, or in a place that cannot be written."""
+    target = _resolved(path)
+    for source in inputs:
+        if source is not None and _resolved(source) == target:
+            raise InputError(key, f"got {path}, which is the input {source}: expected a new or aselin CSV file")
+    if target.is_dir():
+        raise InputError(key, f"got {path}, which is a directory: expected a CSV file path")
+    if target.exists():
+        try:
+            with target.open(encoding="utf-8") as stream:
+                first = stream.readline(4096).rstrip("\n")
+        except (OSError, UnicodeDecodeError):
+            first = ""
+        if not _CSV_HEADER.fullmatch(first):
+            raise InputError(
+                key, f"got {path}, an existing file that is not an aselin CSV: expected a new path; nothing was touched"
+            )
+    if not target.parent.is_dir():
+        raise InputError(key, f"cannot write {path} (no directory {target.parent})")
+    if not os.access(target.parent, os.W_OK | os.X_OK):
+        raise InputError(key, f"cannot write in {target.parent} (permission denied)")
+    return target
+
+
+def write_csv(path: Path | str, text: str, inputs: Iterable[Path | str | None] = (), *, key: str = "csv") -> Path:
+    """Write ``text`` to ``path`` whole or not at all (a temporary sibling, then a rename)."""
+    target = check_csv_target(path, inputs, key=key)
+    if not _CSV_HEADER.fullmatch(text.split("\n", 1)[0]):
+        raise AssertionError("write_csv writes aselin's histories only")
+    handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as stream:
+            stream.write(text)
+        os.replace(temporary, target)
+    except BaseException as err:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        if isinstance(err, OSError):
+            raise InputError(key, f"cannot write {path} ({err.strerror or err})") from None
+        raise
+    return target

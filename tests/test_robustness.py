@@ -1,0 +1,498 @@
+"""Bad input, extreme input and interruptions: exit 0 or 2, one line, nothing lost (issue 11).
+
+The Hypothesis strategies generate design overrides (every numeric key of every section, with
+values inside, at the edges of and outside their ranges, and values of the wrong type) and flag
+values, and run the command line on them in-process (``aselin.cli.main``, so that an escaping
+exception fails the test with its traceback) and, for a few, as the installed console script.
+The outcome must be exit 0 with an answer the model supports, or exit 2 with one line on
+stderr; nothing may be written but the named outputs. ``ASELIN_FUZZ_EXAMPLES=2000`` runs many
+more examples than the 60 per strategy of ``make test``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+import typing
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from aselin.cli import main
+from aselin.design import SECTIONS, _section_type
+from aselin.errors import MAX_SAMPLES, SPEED_OF_SOUND, Bound
+
+from .conftest import DESIGNS
+
+SCRIPT = Path(sys.executable).with_name("aselin")
+EXAMPLES = int(os.environ.get("ASELIN_FUZZ_EXAMPLES", "60"))  # per strategy and run
+LITERATURE = str(DESIGNS / "literature.toml")
+BASELINE = str(DESIGNS / "baseline.toml")
+BINARY = str(DESIGNS / "binary.toml")
+
+
+def _numeric_fields() -> list[tuple[str, str, Bound | None]]:
+    """(section, dotted key, its Bound when the check is one) of every number a design holds."""
+    out = []
+
+    def walk(cls: type, prefix: str, section: str) -> None:
+        hints = typing.get_type_hints(cls)
+        for f in dataclasses.fields(cls):
+            sub = _section_type(hints[f.name])
+            if sub is not None:
+                walk(sub, f"{prefix}.{f.name}", section)
+                continue
+            kinds = typing.get_args(hints[f.name]) or (hints[f.name],)
+            if float in kinds or int in kinds:
+                check = f.metadata.get("check")
+                bound = getattr(check, "__self__", None)
+                out.append((section, f"{prefix}.{f.name}", bound if isinstance(bound, Bound) else None))
+
+    for section, (cls, _) in SECTIONS.items():
+        walk(cls, section, section)
+    return out
+
+
+FIELDS = _numeric_fields()
+# What each section's keys are exercised by: (design file, extra arguments of `aselin flutter`).
+COMMAND = {
+    "ema": (BASELINE, ["--actuator", "ema"]),
+    "sha": (BASELINE, ["--actuator", "sha"]),
+    "failure": (BASELINE, ["--actuator", "ema-failed"]),
+    "hinge": (BASELINE, []),
+}
+ODD = [0, -1, 1e-300, 1e-30, 1e-9, 1e9, 1e30, 1e300, math.inf, -math.inf, math.nan, 3, 2**63]
+
+
+def _toml(value: object) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)
+    return repr(value)
+
+
+@st.composite
+def overrides(draw) -> tuple[str, str, object]:
+    """(section, key, value): inside its range (log-uniform over it), at or past its edges, or
+    of the wrong type."""
+    section, key, bound = draw(st.sampled_from(FIELDS))
+    choices = [st.sampled_from(ODD), st.floats(allow_nan=True, allow_infinity=True), st.booleans(), st.text(max_size=4)]
+    if bound is not None and bound.low is not None and bound.high is not None:
+        low = max(bound.low, 1e-12 * bound.high) if bound.low >= 0 else bound.low
+        edges = [bound.low, bound.high, bound.high * (1 + 1e-9), low]
+        choices.append(st.sampled_from(edges))
+        if low > 0:
+            choices.append(st.floats(math.log10(low), math.log10(bound.high)).map(lambda e: 10.0**e))
+        else:
+            choices.append(st.floats(low, bound.high))
+    return section, key, draw(st.one_of(choices))
+
+
+def _run(argv: list[str], capsys) -> tuple[int, str, str]:
+    code = main(argv)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _assert_clean_outcome(code: int, err: str) -> None:
+    assert code in (0, 2), err
+    if code == 2:
+        assert err.count("\n") == 1 and err.startswith("aselin"), err
+        assert "Traceback" not in err
+
+
+# Besides the flutter sweep, the analyses a design key reaches (the EMA's keys only through the
+# flutter sweep: each new EMA costs a loop design).
+ANALYSES = {
+    "flutter": [],
+    "lco": ["--set", "freeplay.gap_deg=0.3", "--speeds", "20,40,60"],
+    "simulate": ["--speed", "50", "--t-end", "1", "--gust-amplitude", "5", "--gust-length", "10"],
+    "nonlinear": [
+        "--speed",
+        "50",
+        "--t-end",
+        "1",
+        "--nonlinear",
+        "--beta0-deg",
+        "0.5",
+        "--set",
+        "freeplay.gap_deg=0.3",
+    ],
+}
+
+
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(overrides(), st.sampled_from(sorted(ANALYSES)))
+def test_any_design_override_gives_an_answer_or_one_line(capsys, override, analysis):
+    section, key, value = override
+    design, extra = COMMAND.get(section, (LITERATURE, []))
+    if key.startswith("ema") or section == "failure":
+        analysis = "flutter"
+    command = "simulate" if analysis == "nonlinear" else analysis
+    argv = [command, design, "--json", *ANALYSES[analysis], "--set", f"{key}={_toml(value)}"]
+    if command == "flutter":
+        argv += extra
+    elif section in {"sha", "hinge"}:
+        argv += ["--actuator", "sha"] if section == "sha" else []
+    before = sorted(DESIGNS.iterdir())
+    code, out, err = _run(argv, capsys)
+    _assert_clean_outcome(code, err)
+    assert sorted(DESIGNS.iterdir()) == before
+    if code != 0:
+        return
+    result = json.loads(out)
+    if command == "flutter":
+        for name in ("flutter_speed", "divergence_speed", "reversal_speed"):
+            assert result[name] is None or (math.isfinite(result[name]) and result[name] >= 0)
+        assert isinstance(result["unstable_at_v_min"], bool)
+        onsets = [c["speed"] for c in result["crossings"] if c["kind"] == "onset"]
+        if result["flutter_speed"] is not None and not result["unstable_at_v_min"]:
+            assert result["flutter_speed"] == min(onsets)
+    elif command == "lco":
+        for p in result["points"]:
+            assert p["linearly_unstable"] or (math.isfinite(p["amplitude_ratio"]) and p["amplitude_ratio"] > 1)
+    else:
+        assert all(math.isfinite(x) for x in result["z_tip"] + result["beta"])
+
+
+FLAG_VALUES = st.one_of(
+    st.sampled_from(["nan", "inf", "-inf", "0", "-0", "-10", "1e6", "1e-300", "", " ", "abc", "1,2", "3e2", "340"]),
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.integers(-(10**7), 10**7).map(str),
+)
+
+
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    st.sampled_from(
+        [
+            ("simulate", LITERATURE, ["--speed"], ["--gust-amplitude", "5", "--gust-length", "10"]),
+            ("simulate", LITERATURE, ["--t-end"], ["--speed", "60", "--gust-amplitude", "5", "--gust-length", "10"]),
+            ("simulate", BASELINE, ["--gust-length"], ["--speed", "60"]),
+            ("simulate", BASELINE, ["--gust-amplitude"], ["--speed", "60", "--t-end", "2"]),
+            (
+                "simulate",
+                LITERATURE,
+                ["--beta0-deg"],
+                ["--speed", "60", "--nonlinear", "--t-end", "1", *("--set", "freeplay.gap_deg=0.3")],
+            ),
+            (
+                "simulate",
+                LITERATURE,
+                ["--speed"],
+                ["--nonlinear", "--t-end", "1", "--set", "freeplay.gap_deg=0.3", "--beta0-deg", "0.5"],
+            ),
+            ("lco", LITERATURE, ["--speeds"], ["--set", "freeplay.gap_deg=0.3"]),
+            ("flutter", BINARY, ["--v-min"], []),
+            ("flutter", BINARY, ["--v-max"], []),
+            ("flutter", BINARY, ["--n"], []),
+        ]
+    ),
+    FLAG_VALUES,
+)
+def test_any_flag_value_gives_an_answer_or_one_line(capsys, tmp_path, monkeypatch, case, value):
+    command, design, flag, rest = case
+    monkeypatch.chdir(tmp_path)
+    code, _, err = _run([command, design, *rest, f"{flag[0]}={value}"], capsys)
+    _assert_clean_outcome(code, err)
+    assert list(tmp_path.iterdir()) == []  # no output was named: nothing written
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["simulate", BASELINE, "--speed", "1e6"], "--speed: got '1e6', expected a number in [0, 340]"),
+        (["simulate", BASELINE, "--speed=-10"], "--speed: got '-10'"),
+        (["simulate", BASELINE, "--speed", "70", "--t-end", "0"], "--t-end: got '0', expected a positive number"),
+        (["simulate", BASELINE, "--speed", "70", "--t-end=-5"], "--t-end: got '-5'"),
+        (["simulate", BASELINE, "--speed", "70", "--t-end", "1e6"], "<= 3600"),
+        (["simulate", BASELINE, "--speed", "70", "--gust-length", "0"], "--gust-length: got '0'"),
+        (["simulate", BASELINE, "--speed", "0"], "--speed: got 0.0, expected a positive airspeed"),
+        (["simulate", BASELINE, "--speed", "60", "--nonlinear", "--beta0-deg", "nan"], "--beta0-deg: got 'nan'"),
+        (["lco", BASELINE, "--speeds", ""], "--speeds: got '', expected comma-separated airspeeds"),
+        (["lco", BASELINE, "--speeds=-10,20"], "--speeds: got -10, expected each a positive number"),
+        (["lco", BASELINE, "--speeds", ",".join(["50"] * 2001)], "expected 1 to 2,000 airspeeds"),
+        (["flutter", BINARY, "--n", "10000000"], "--n: got '10000000', expected an integer from 3 to 20,000"),
+        (["flutter", BINARY, "--set", "sweep.n=10000000"], "sweep.n: got 10000000, expected an integer from 3"),
+        (["flutter", BINARY, "--set", "sweep.v_max=1e6"], "sweep.v_max: got 1000000.0, expected a positive number"),
+        (["flutter", BASELINE, "--set", "freeplay.gap_deg=1e6"], "freeplay.gap_deg: got 1000000.0"),
+        (["flutter", BASELINE, "--set", "failure.damper=1e12"], "failure.damper: got 1000000000000.0"),
+        (["flutter", "/dev/zero"], "cannot read the design file (not a regular file)"),
+        (["flutter", str(DESIGNS)], "cannot read the design file (a directory)"),
+        (["flutter", BINARY, "--set", "wing.EI=nan"], "wing.EI: got nan (float), expected a finite number"),
+    ],
+)
+def test_the_issue_cases_exit_2_with_one_line(capsys, argv, needle):
+    code, _, err = _run(argv, capsys)
+    assert code == 2 and err.count("\n") == 1 and needle in err, err
+
+
+def test_a_runaway_simulation_is_refused_before_it_allocates(baseline):
+    from aselin.analysis.gust import gust_response
+    from aselin.errors import InputError
+
+    # The issue's 1e6 m/s is refused by range; the largest accepted speed with the shortest gust
+    # asks for a step of 3 us over 5 s, more samples than the limit: refused, not run.
+    with pytest.raises(InputError, match=f"expected at most {MAX_SAMPLES:,}"):
+        gust_response(baseline, SPEED_OF_SOUND, amplitude=5.0, length=0.1)
+
+
+def test_a_huge_design_file_is_not_read_whole(tmp_path, capsys):
+    big = tmp_path / "big.toml"
+    big.write_text("# " + "x" * (2 << 20) + "\n", encoding="utf-8")
+    code, _, err = _run(["flutter", str(big)], capsys)
+    assert code == 2 and "larger than 1024 KiB" in err
+
+
+def test_unstable_at_v_min_is_the_flutter_speed(capsys):
+    """The issue's SHA without leakage: unstable on the ground, so its flutter speed is 0 m/s
+    (the lowest swept speed), never the 82.5 m/s of a later onset."""
+    args = ["flutter", BASELINE, "--actuator", "sha", "--set", "sha.leakage=0"]
+    code, out, _ = _run([*args, "--json"], capsys)
+    result = json.loads(out)
+    assert code == 0 and result["unstable_at_v_min"] is True and result["flutter_speed"] == 0.0
+    code, out, _ = _run(args, capsys)
+    assert "flutter speed      0.00 m/s" in out and "or lower: unstable already at the lowest swept speed" in out
+    assert "margin -100.0 %" in out
+    code, out, _ = _run(["flutter", BASELINE, "--json"], capsys)
+    assert json.loads(out)["unstable_at_v_min"] is False
+
+
+def test_a_huge_damper_is_no_flutter_at_zero_speed(capsys):
+    """failure.damper = 1e8 (the largest accepted) nearly locks the surface: the flutter speed
+    tends to the locked-surface (binary) model's, 82.85 m/s, never 0 m/s from round-off."""
+    code, out, _ = _run(
+        ["flutter", BASELINE, "--json", "--actuator", "ema-failed", "--set", "failure.damper=1e8"], capsys
+    )
+    binary = json.loads(_run(["flutter", BINARY, "--json"], capsys)[1])
+    result = json.loads(out)
+    assert code == 0 and not result["unstable_at_v_min"]
+    assert result["flutter_speed"] == pytest.approx(binary["flutter_speed"], rel=1e-3)
+
+
+def test_lco_at_and_above_the_linear_flutter_speed_is_linearly_unstable(capsys):
+    base = ["lco", BASELINE, "--set", "freeplay.gap_deg=0.3", "--json"]
+    linear = json.loads(_run([*base, "--speeds", "50"], capsys)[1])["linear_flutter_speed"]
+    out = json.loads(_run([*base, "--speeds", f"50,{linear!r},{linear + 5}"], capsys)[1])
+    at = [p for p in out["points"] if p["speed"] >= linear]
+    assert [p["speed"] for p in at] == [linear, linear + 5]
+    assert all(p["linearly_unstable"] and p["amplitude_ratio"] is None and p["amplitude_deg"] is None for p in at)
+    below = [p for p in out["points"] if p["speed"] == 50]
+    assert below and not any(p["linearly_unstable"] for p in below)
+    assert all(math.isfinite(p["amplitude_deg"]) and p["amplitude_deg"] < 10 for p in below)
+    assert all(i < len(out["points"]) and out["points"][i]["speed"] == 50 for b in out["branches"] for i in b)
+    text = _run([*base[:-1], "--speeds", f"50,{linear + 5}"], capsys)[1]
+    assert "linear model unstable here" in text
+
+
+# --- output paths ------------------------------------------------------------------------
+
+
+def test_report_refuses_a_folder_it_did_not_write(tmp_path, capsys):
+    keep = tmp_path / "notes.txt"
+    keep.write_text("mine", encoding="utf-8")
+    code, _, err = _run(["report", BINARY, "--out", str(tmp_path)], capsys)
+    assert code == 2 and "holds no aselin report" in err and err.count("\n") == 1
+    assert keep.read_text(encoding="utf-8") == "mine" and sorted(tmp_path.iterdir()) == [keep]
+
+
+def test_report_refuses_a_file_and_a_folder_holding_the_design(tmp_path, capsys):
+    design = tmp_path / "d.toml"
+    design.write_text(Path(BINARY).read_text(encoding="utf-8"), encoding="utf-8")
+    code, _, err = _run(["report", str(design), "--out", str(design)], capsys)
+    assert code == 2 and "holds the input" in err
+    code, _, err = _run(["report", str(design), "--out", str(tmp_path)], capsys)
+    assert code == 2 and "holds the input" in err
+    assert design.read_text(encoding="utf-8") == Path(BINARY).read_text(encoding="utf-8")
+
+
+def test_report_under_an_impossible_place_is_one_line(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("x", encoding="utf-8")
+    code, _, err = _run(["report", BINARY, "--out", str(blocker / "sub" / "r")], capsys)
+    assert code == 2 and err.startswith("aselin: --out: cannot create") and err.count("\n") == 1
+
+
+def test_csv_never_overwrites_an_input_or_a_foreign_file(tmp_path, capsys):
+    design = tmp_path / "d.toml"
+    text = Path(BASELINE).read_text(encoding="utf-8")
+    design.write_text(text, encoding="utf-8")
+    foreign = tmp_path / "mine.csv"
+    foreign.write_text("a,b\n1,2\n", encoding="utf-8")
+    for target, needle in ((design, "which is the input"), (foreign, "not an aselin CSV"), (tmp_path, "directory")):
+        code, _, err = _run(["simulate", str(design), "--speed", "60", "--csv", str(target)], capsys)
+        assert code == 2 and needle in err and err.count("\n") == 1
+    assert design.read_text(encoding="utf-8") == text and foreign.read_text(encoding="utf-8") == "a,b\n1,2\n"
+    code, _, err = _run(["simulate", str(design), "--speed", "60", "--csv", str(tmp_path / "no" / "x.csv")], capsys)
+    assert code == 2 and "no directory" in err
+    # an aselin CSV is rewritten in place, whole
+    fresh = tmp_path / "gust.csv"
+    assert _run(["simulate", str(design), "--speed", "60", "--csv", str(fresh)], capsys)[0] == 0
+    assert _run(["simulate", str(design), "--speed", "50", "--csv", str(fresh)], capsys)[0] == 0
+    assert fresh.read_text(encoding="utf-8").startswith("t_s,w_gust_m_per_s,z_tip_m")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.toml", "gust.csv", "mine.csv"]
+
+
+def _tree(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.mark.slow
+def test_an_interrupted_report_leaves_the_previous_one_and_no_debris(tmp_path):
+    """Ctrl-C during a report: exit 130, one line, the previous report byte for byte, no
+    temporary folder; a run killed outright leaves one, which the next run removes."""
+    out = tmp_path / "report"
+    command = [str(SCRIPT), "report", BINARY, "--out", str(out)]
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    subprocess.run(command, check=True, capture_output=True, env=env, timeout=300)
+    before = _tree(out)
+    assert ".aselin-report" in before
+
+    def started() -> subprocess.Popen:
+        process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, text=True)
+        deadline = time.monotonic() + 120
+        while not list(tmp_path.glob(".report.*.tmp")):  # the work has begun
+            assert process.poll() is None and time.monotonic() < deadline
+            time.sleep(0.05)
+        return process
+
+    process = started()
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130 and err.splitlines()[-1] == "aselin: interrupted; no output was left half-written"
+    assert _tree(out) == before and sorted(p.name for p in tmp_path.iterdir()) == ["report"]
+
+    process = started()
+    process.kill()
+    process.communicate(timeout=60)
+    assert list(tmp_path.glob(".report.*.tmp"))  # debris of the killed run
+    subprocess.run(command, check=True, capture_output=True, env=env, timeout=300)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
+    assert _tree(out).keys() == before.keys()
+
+
+def test_console_script_bad_flag_is_one_line_without_traceback():
+    result = subprocess.run(
+        [str(SCRIPT), "simulate", BASELINE, "--speed", "nan"], check=False, capture_output=True, text=True, timeout=120
+    )
+    assert result.returncode == 2 and result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+
+
+# --- every public .plot() -----------------------------------------------------------------
+
+
+def _lines(axes) -> list:
+    return [line for ax in np.atleast_1d(axes).ravel() for line in ax.get_lines()]
+
+
+def test_every_result_plot_draws_what_it_holds(literature, baseline):
+    import matplotlib.pyplot as plt
+
+    from aselin.analysis.actuators import dynamic_stiffness, loop_responses, loop_root_loci, step_responses
+    from aselin.analysis.damper import damper_design
+    from aselin.analysis.flutter import flutter_sweep
+    from aselin.analysis.gust import amplitude_spectrum, gust_response
+    from aselin.analysis.lco import lco_analysis
+    from aselin.analysis.validation import validate_lco
+    from aselin.sim.freeplay import simulate_freeplay
+
+    gap = literature.with_values({"freeplay.gap_deg": 0.3})
+    sweep = flutter_sweep(literature)
+    gust = gust_response(baseline, 60.0, t_end=2.0)
+    nonlinear = simulate_freeplay(gap, 60.0, beta0=0.01, t_end=1.0)
+    stiffness = dynamic_stiffness(baseline, ("sha",))
+    steps = step_responses(baseline, "beta_cmd")
+    spectrum = amplitude_spectrum(gust.t, gust.beta, "beta")
+    results = {
+        "flutter": sweep,
+        "stiffness": stiffness,
+        "steps": steps,
+        "loops": loop_responses(baseline),
+        "root locus": loop_root_loci(baseline)[0],
+        "damper": damper_design(baseline, np.array([0.0, 100.0, 1e4])),
+        "gust": gust,
+        "nonlinear": nonlinear,
+        "spectrum": spectrum,
+        "lco": lco_analysis(gap, speeds=[40.0, 60.0]),
+        "validation": validate_lco(gap, speeds=np.array([60.0]), t_end=2.0),
+    }
+    for name, result in results.items():
+        fig, axes = result.plot()
+        assert fig is np.atleast_1d(axes).ravel()[0].figure, name
+        assert _lines(axes), f"{name}: nothing drawn"
+        plt.close(fig)
+    # the data drawn are the arrays held (unit conversions as labelled)
+    fig, axes = gust.plot()
+    np.testing.assert_allclose(axes[2].get_lines()[0].get_ydata(), np.degrees(gust.beta))
+    np.testing.assert_allclose(axes[0].get_lines()[0].get_xdata(), gust.t)
+    fig, axes = nonlinear.plot()
+    np.testing.assert_allclose(axes[0].get_lines()[0].get_ydata(), nonlinear.z_tip * 1e3)
+    assert "freeplay" in axes[0].get_title()
+    fig, axes = stiffness.plot()
+    np.testing.assert_allclose(axes[0].get_lines()[0].get_ydata(), stiffness.magnitude("sha"))
+    fig, axes = sweep.plot()
+    frequencies = sorted(
+        tuple(line.get_ydata()) for line in axes[0].get_lines() if len(line.get_ydata()) == sweep.speed.size
+    )
+    assert any(np.allclose(f, sweep.frequency_hz[:, 0], equal_nan=True) for f in map(np.array, frequencies))
+    plt.close("all")
+
+
+def test_a_root_within_the_solvers_round_off_is_not_flutter():
+    """A pair at +-1j whose real part, 1e-6 (p - 0.5), is below the round-off of a matrix that
+    also holds a -1e11 root (1000 eps ||A|| = 0.02): no crossing, whatever its damping ratio.
+    Without that stiff root the same pair's crossing is found at p = 0.5."""
+    from aselin.analysis.flutter import track_family
+
+    def family(stiff: float):
+        def matrix(p):
+            p = np.atleast_1d(np.asarray(p, dtype=float))
+            a = np.zeros((p.size, 3, 3))
+            a[:, 0, 0] = a[:, 1, 1] = 1e-6 * (p - 0.5)
+            a[:, 0, 1], a[:, 1, 0] = 1.0, -1.0
+            a[:, 2, 2] = -stiff
+            return a if p.size > 1 else a[0]
+
+        return matrix
+
+    grid = np.linspace(0.0, 1.0, 12)  # 0.5 falls between grid points
+    assert track_family(family(1e11), grid).crossings == ()
+    ((where, root, _, onset),) = track_family(family(1.0), grid).crossings
+    assert where == pytest.approx(0.5, abs=1e-9) and onset and abs(root.imag) == pytest.approx(1.0)
+
+
+@settings(max_examples=max(4, EXAMPLES // 10), deadline=None)
+@given(
+    st.sampled_from(
+        [
+            ["flutter", BINARY, "--v-max"],
+            ["simulate", LITERATURE, "--gust-amplitude", "5", "--gust-length", "10", "--speed"],
+            ["lco", LITERATURE, "--set", "freeplay.gap_deg=0.3", "--speeds"],
+        ]
+    ),
+    FLAG_VALUES,
+)
+def test_console_script_exits_0_or_2_never_a_traceback(tmp_path_factory, argv, value):
+    folder = tmp_path_factory.mktemp("cwd")
+    result = subprocess.run(
+        [str(SCRIPT), *argv[:-1], f"{argv[-1]}={value}"],
+        check=False,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=folder,
+    )
+    assert result.returncode in (0, 2) and "Traceback" not in result.stderr, result.stderr
+    if result.returncode == 2:
+        assert result.stderr.count("\n") == 1
+    assert list(folder.iterdir()) == []
