@@ -10,7 +10,7 @@ export MPLBACKEND := Agg
 # slow to a crawl when two jobs share the machine. Set it in the environment to override.
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: report test lint benchmark clean
+.PHONY: report test lint benchmark mutation clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,7 +22,7 @@ report: $(STAMP)
 	$(BIN)/aselin report designs/baseline.toml --out reports/baseline
 
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2 --dist loadgroup
 
 lint: $(STAMP)
 	$(BIN)/ruff check aselin tests benchmarks
@@ -32,5 +32,14 @@ benchmark: $(STAMP)
 	$(BIN)/python benchmarks/sweep_benchmark.py
 	$(BIN)/python benchmarks/lco_benchmark.py
 
+# Mutation testing of the physics modules ([tool.mutmut] in pyproject.toml): not in CI, it runs
+# for a long time. Resumes where it stopped; writes the score and the survivors to
+# reports/mutation.md.
+mutation: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[test,mutation]'
+	$(BIN)/mutmut run --max-children 2 || true
+	$(BIN)/python benchmarks/mutation_score.py > reports/mutation.md
+	cat reports/mutation.md
+
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build *.egg-info mutants

@@ -1,31 +1,43 @@
-"""aselin: aeroservoelastic stability of wings with electro-mechanical flight controls."""
+"""aselin: aeroservoelastic stability of wings with electro-mechanical flight controls.
 
-from aselin.analysis.actuators import dynamic_stiffness
-from aselin.analysis.flutter import Crossing, FlutterResult, flutter_sweep
-from aselin.analysis.gust import gust_response
-from aselin.analysis.loops import design_loops
-from aselin.analysis.static import reversal_speed
-from aselin.design import Design, DesignError, load_design
-from aselin.errors import InputError
-from aselin.models.actuator import actuator_lti
-from aselin.models.ase import ase_lti
-from aselin.models.wing import wing_lti
+The names below are imported on first use, so that ``import aselin`` (and the console script's
+start) does not load the numerical libraries before they are needed.
+"""
 
-__all__ = [
-    "Crossing",
-    "Design",
-    "DesignError",
-    "FlutterResult",
-    "InputError",
-    "actuator_lti",
-    "ase_lti",
-    "design_loops",
-    "dynamic_stiffness",
-    "flutter_sweep",
-    "gust_response",
-    "load_design",
-    "reversal_speed",
-    "wing_lti",
-]
+from __future__ import annotations
+
+import importlib
+
+# public name -> the module that defines it
+_EXPORTS = {
+    "dynamic_stiffness": "aselin.analysis.actuators",
+    "Crossing": "aselin.analysis.flutter",
+    "FlutterResult": "aselin.analysis.flutter",
+    "flutter_sweep": "aselin.analysis.flutter",
+    "gust_response": "aselin.analysis.gust",
+    "design_loops": "aselin.analysis.loops",
+    "reversal_speed": "aselin.analysis.static",
+    "Design": "aselin.design",
+    "DesignError": "aselin.design",
+    "load_design": "aselin.design",
+    "InputError": "aselin.errors",
+    "actuator_lti": "aselin.models.actuator",
+    "ase_lti": "aselin.models.ase",
+    "wing_lti": "aselin.models.wing",
+}
+
+__all__ = sorted(_EXPORTS)  # noqa: PLE0605 - the names exist through __getattr__
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str) -> object:
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'aselin' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return [*globals(), *_EXPORTS]

@@ -12,12 +12,14 @@ import argparse
 import dataclasses
 import json
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from aselin._console import INTERRUPTED
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
 from aselin.design import SECTIONS, Design, DesignError, load_design, parse_override
 from aselin.errors import AIRSPEED, FLIGHT_SPEED, MAX_SPEEDS, MAX_SWEEP_POINTS, Bound, InputError, check_speeds
@@ -52,6 +54,20 @@ def _fmt(value: float | None, unit: str, digits: int = 2) -> str:
     return "none in range" if value is None else f"{value:.{digits}f} {unit}"
 
 
+def clearance_verdict(result: FlutterResult, clearance: float) -> str:
+    """The margin of the lowest instability (flutter or divergence) to the clearance speed, or
+    why there is none: free up to the clearance, or a sweep that stops short of it."""
+    found = [(v, what) for v, what in ((result.flutter_speed, "flutter"), (result.divergence_speed, "divergence")) if v]
+    found += [(0.0, "flutter")] if result.flutter_speed == 0.0 else []
+    top = float(result.speed[-1])
+    if found:
+        speed, what = min(found)
+        return f"{clearance:.2f} m/s: margin {100 * (speed / clearance - 1):+.1f} % ({what} at {speed:.2f} m/s)"
+    if top < clearance:
+        return f"{clearance:.2f} m/s: NOT CLEARED, the sweep stops at {top:g} m/s, below it"
+    return f"{clearance:.2f} m/s: flutter and divergence free up to {top:g} m/s"
+
+
 def flutter_table(result: FlutterResult, design: Design, actuator: str | None = None) -> str:
     """The human-readable answer of ``aselin flutter``."""
     cs = design.control_surface
@@ -83,13 +99,7 @@ def flutter_table(result: FlutterResult, design: Design, actuator: str | None = 
         names = ", ".join(f"{p} ({result.mode_labels[p]})" for p in result.unstable_at_start)
         lines.append(f"  WARNING: unstable already at {v_min:g} m/s: mode {names}")
     if design.envelope is not None:
-        clearance = 1.15 * design.envelope.dive_speed
-        verdict = (
-            "flutter free in range"
-            if result.flutter_speed is None
-            else f"margin {100 * (result.flutter_speed / clearance - 1):+.1f} %"
-        )
-        lines.append(f"  1.15 V_D           {clearance:.2f} m/s: {verdict}")
+        lines.append(f"  1.15 V_D           {clearance_verdict(result, 1.15 * design.envelope.dive_speed)}")
     if result.crossings:
         lines += ["", "  crossings", "    speed [m/s]  frequency [Hz]  mode            kind"]
         for c in result.crossings:
@@ -153,6 +163,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             f"  peak z_tip      {p.z_tip * 1e3:+.3f} mm (down)\n"
             f"  peak theta_tip  {np.degrees(p.theta_tip):+.4f} deg (nose up)\n"
             f"  peak beta       {np.degrees(p.beta):+.4f} deg (trailing edge down)"
+            + (
+                f"\n  WARNING: the linear model is unstable at {result.speed:g} m/s: the response grows without "
+                "bound and these peaks are only those of the simulated time"
+                if result.linearly_unstable
+                else ""
+            )
             + (f"\n  time histories written to {args.csv}" if args.csv else "")
         )
     return 0
@@ -265,7 +281,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
         print(msg, file=sys.stderr, flush=True)
 
     if (args.design is None) == (args.compare is None):
-        raise InputError("report", "expected either DESIGN or --compare A B (not both)")
+        raise InputError("report", "expected a DESIGN file or --compare A B, exactly one of them")
     inputs = [args.design] if args.compare is None else list(args.compare)
     check_report_dir(args.out, inputs, key="--out")
     if args.compare is not None:
@@ -590,7 +606,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as stop:  # argparse: --help (0) or a bad flag (2, one line already printed)
         return int(stop.code or 0)
     try:
-        return args.run(args)
+        with warnings.catch_warnings():
+            # numpy's overflow warnings from a model driven past its range: the check that follows
+            # turns the result into the one-line error
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return args.run(args)
     except InputError as err:
         if isinstance(err, DesignError) and err.source is None:  # an analysis, about the design as a whole
             err = err.within(source=args.design or " / ".join(getattr(args, "compare", None) or []) or None)
@@ -599,7 +619,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"aselin: {err}", file=sys.stderr)
         return EXIT_INPUT_ERROR
     except KeyboardInterrupt:
-        print("aselin: interrupted; no output was left half-written", file=sys.stderr)
+        print(INTERRUPTED, file=sys.stderr)
         return EXIT_INTERRUPTED
 
 

@@ -35,9 +35,17 @@ __all__ = ["differences", "write_comparison"]
 DESIGN_COLORS = ("tab:blue", "tab:orange")  # design A, design B on the overlaid figures
 
 
+RESERVED = {"index.html", "summary.json", ".aselin-report"}
+
+
 def _folders(a: Design, b: Design) -> tuple[str, str]:
-    """Sub-directory names: the designs' names, told apart when they are the same."""
-    if a.name != b.name:
+    """Sub-directory names: the designs' names, told apart when they are the same, and
+    prefixed when a name could not be a folder of its own (``..``, ``index.html``, ``fig_...``)."""
+
+    def plain(name: str) -> bool:
+        return bool(name) and not name.startswith((".", "fig_compare")) and name not in RESERVED and "/" not in name
+
+    if a.name != b.name and plain(a.name) and plain(b.name):
         return a.name, b.name
     return f"A_{a.name}", f"B_{b.name}"
 

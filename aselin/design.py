@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import os
 import tomllib
 import types
 import typing
@@ -118,7 +119,8 @@ def _describe(value: object) -> str:
     """A value as it is written in TOML."""
     if isinstance(value, bool):
         return "true" if value else "false"
-    return repr(value) if isinstance(value, str) else str(value)
+    text = repr(value) if isinstance(value, str) else str(value)
+    return text if len(text) <= 60 else f"{text[:40]}...({len(text)} characters)"
 
 
 def _validate_fields(obj: object) -> None:
@@ -208,6 +210,11 @@ class Sweep(_Section):
         super().__post_init__()
         if self.v_min >= self.v_max:
             raise DesignError("v_min", f"got {self.v_min}, expected less than v_max = {self.v_max} [m/s]")
+        if (self.v_max - self.v_min) / (self.n - 1) < 1e-6:
+            raise DesignError(
+                "v_max",
+                f"got {self.v_max}, expected the {self.n} speeds from v_min = {self.v_min} at least 1e-6 m/s apart",
+            )
 
 
 @dataclass(frozen=True)
@@ -349,6 +356,9 @@ class Gust(_Section):
     length: float = _spec("m", "gust length L_g; the gust lasts L_g / V", span(0.1, 1e4))
 
 
+MIN_GAP_DEG = 1e-9  # [deg], the smallest freeplay aselin models: A/delta stays well within floating point
+
+
 @dataclass(frozen=True)
 class Freeplay(_Section):
     """Hinge freeplay between the actuator output (or the spring) and the surface."""
@@ -358,6 +368,15 @@ class Freeplay(_Section):
         "total angular gap (load-reversal measure); 0 means none",
         nonnegative(10.0, "a gap of more than 10 degrees is a loose surface, not a freeplay"),
     )
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if 0 < self.gap_deg < MIN_GAP_DEG:
+            raise DesignError(
+                "gap_deg",
+                f"got {self.gap_deg}, expected 0 (none) or at least {MIN_GAP_DEG:g} [deg]: with a smaller gap the "
+                "amplitude ratios A/delta leave floating point",
+            )
 
     @property
     def half_gap(self) -> float:
@@ -502,8 +521,8 @@ def _coerce(annotation: Any, value: object) -> tuple[bool, object, str]:
     for option in options:
         if option is float and is_finite_number(value):
             return True, float(value), name
-        if option is int and isinstance(value, int) and not isinstance(value, bool):
-            return True, value, name
+        if option is int and isinstance(value, int | np.integer) and not isinstance(value, bool):
+            return True, int(value), name
         if option in (bool, str) and isinstance(value, option):
             return True, value, name
     return False, value, name
@@ -557,6 +576,8 @@ def _set_dotted(tables: dict[str, Any], key: str, value: object) -> None:
     if not path or not all(path):
         raise DesignError(key, "expected a key path of the form section.key (or section.table.key)")
     table = tables.setdefault(section, {})
+    if not isinstance(table, dict):
+        raise DesignError(key, f"the design's [{section}] is a value ({_describe(table)}), not a table")
     for part in path[:-1]:
         table = table.setdefault(part, {})
         if not isinstance(table, dict):
@@ -601,6 +622,14 @@ def _build(
         raise err.within(source=origin) from None
 
 
+def check_design(design: object) -> Design:
+    """``design`` when it is a :class:`Design`, else :class:`InputError` (the library's entry
+    points take a loaded design, not a path or a dict)."""
+    if not isinstance(design, Design):
+        raise InputError("design", f"got {type(design).__name__}, expected a Design (from aselin.load_design)")
+    return design
+
+
 def load_design(path: str | Path, overrides: Mapping[str, object] | None = None) -> Design:
     """Read and validate a design file.
 
@@ -617,13 +646,17 @@ def load_design(path: str | Path, overrides: Mapping[str, object] | None = None)
     DesignError
         For an unreadable file, invalid TOML, or any key or value the design cannot have.
     """
+    if not isinstance(path, str | os.PathLike) or not str(path):
+        raise DesignError("path", f"got {path!r}, expected the path of a design file")
+    if overrides is not None and not (isinstance(overrides, Mapping) and all(isinstance(k, str) for k in overrides)):
+        raise DesignError("overrides", f"got {overrides!r}, expected a mapping of dotted keys to values")
     path = Path(path)
     source = str(path)
     text = read_text_bounded(path, MAX_DESIGN_BYTES, source)
     try:
         tables = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise DesignError(None, f"invalid TOML ({err})", source) from None
+    except (tomllib.TOMLDecodeError, ValueError, RecursionError) as err:  # also too deep, too many digits
+        raise DesignError(None, f"invalid TOML ({_short(err)})", source) from None
     return _build(tables, overrides, name=path.stem, source=source)
 
 
@@ -641,7 +674,7 @@ def read_text_bounded(path: Path, limit: int, source: str) -> str:
     if len(data) > limit:
         raise DesignError(None, f"larger than {limit // 1024} KiB, expected a design file of a few kB", source)
     try:
-        return data.decode("utf-8")
+        return data.decode("utf-8-sig")  # a byte-order mark, as some editors write, is not TOML
     except UnicodeDecodeError as err:
         raise DesignError(None, f"cannot read the design file (not UTF-8 text: {err.reason})", source) from None
 
@@ -659,4 +692,12 @@ def parse_override(text: str) -> tuple[str, object]:
         value = tomllib.loads(f"v = {raw.strip()}")["v"]
     except tomllib.TOMLDecodeError:
         value = raw.strip()
+    except (ValueError, RecursionError) as err:  # valid TOML aselin cannot hold: too deep, too many digits
+        raise DesignError(key, f"got a value aselin cannot read ({_short(err)})", "--set") from None
     return key, value
+
+
+def _short(err: BaseException) -> str:
+    """An exception's message on one line, at most 200 characters."""
+    text = " ".join(str(err).split()) or type(err).__name__
+    return text if len(text) <= 200 else text[:197] + "..."

@@ -69,12 +69,13 @@ class InputError(ValueError):
 
 
 def is_finite_number(value: object) -> bool:
-    """A finite int or float that is not a bool."""
-    return (
-        isinstance(value, int | float | np.floating | np.integer)
-        and not isinstance(value, bool)
-        and (math.isfinite(value))
-    )
+    """A finite int or float that is not a bool (an int too large for a float is not finite)."""
+    if not isinstance(value, int | float | np.floating | np.integer) or isinstance(value, bool):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 @dataclass(frozen=True)
@@ -177,10 +178,10 @@ def check_speeds(
     :data:`MAX_SPEEDS` of them (:data:`MAX_SWEEP_POINTS` when ``increasing``, a sweep grid)."""
     try:
         v = np.asarray(speeds, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InputError(key, f"got {speeds!r}, expected airspeeds [m/s]") from None
     most = MAX_SWEEP_POINTS if increasing else MAX_SPEEDS
-    if v.ndim != 1 or not minimum <= v.size <= most:
+    if isinstance(speeds, str | bytes) or v.ndim != 1 or not minimum <= v.size <= most:
         raise InputError(key, f"got {v.size} value(s) of shape {v.shape}, expected {minimum} to {most:,} airspeeds")
     bad = [float(x) for x in v if bound.check(float(x)) is not None]
     if bad:
@@ -188,3 +189,10 @@ def check_speeds(
     if increasing and np.any(np.diff(v) <= 0):
         raise InputError(key, "expected strictly increasing airspeeds [m/s]")
     return v
+
+
+def one_of(key: str, value: object, choices: tuple[str, ...]) -> str:
+    """``value`` when it is one of ``choices``, else :class:`InputError` naming ``key``."""
+    if not isinstance(value, str) or value not in choices:
+        raise InputError(key, f"got {value!r}, expected one of " + ", ".join(f"'{c}'" for c in choices))
+    return value

@@ -23,6 +23,7 @@ import re
 import shutil
 import tempfile
 from collections.abc import Callable, Iterable
+from glob import escape as glob_escape
 from pathlib import Path
 
 from aselin.errors import InputError
@@ -52,32 +53,41 @@ def _inside(path: Path, folder: Path) -> bool:
     return path == folder or folder in path.parents
 
 
+def _writable_ancestor(folder: Path, key: str, shown: object) -> None:
+    """The nearest existing ancestor of ``folder`` is a directory we may write in (nothing is
+    created: the directories are made only when the report is written)."""
+    ancestor = folder.parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise InputError(key, f"cannot create {shown} ({ancestor} is not a directory)")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise InputError(key, f"cannot write in {ancestor} (permission denied)")
+
+
 def check_report_dir(out: Path | str, inputs: Iterable[Path | str | None] = (), *, key: str = "out") -> Path:
     """The resolved report directory ``out``, or :class:`InputError` when writing there could
-    destroy something aselin did not write (see the module docstring)."""
-    folder = _resolved(out)
-    for source in inputs:
-        if source is not None and _inside(_resolved(source), folder):
-            raise InputError(key, f"got {out}, which holds the input {source}: a report directory is replaced whole")
-    if folder.exists() or folder.is_symlink():
-        if not folder.is_dir() or folder.is_symlink():
-            raise InputError(key, f"got {out}, which is not a directory: expected a new or report directory")
-        try:
-            empty = next(folder.iterdir(), None) is None
-        except OSError as err:
-            raise InputError(key, f"cannot read {out} ({err.strerror or err})") from None
-        if not empty and not _is_report(folder):
-            raise InputError(
-                key,
-                f"got {out}, a directory that is not empty and holds no aselin report ({REPORT_MARKER}): "
-                "expected a new, empty or earlier report directory; nothing was touched",
-            )
+    destroy something aselin did not write (see the module docstring). Creates nothing."""
     try:
-        folder.parent.mkdir(parents=True, exist_ok=True)
+        folder = _resolved(out)
+        for source in inputs:
+            if source is not None and _inside(_resolved(source), folder):
+                raise InputError(
+                    key, f"got {out}, which holds the input {source}: a report directory is replaced whole"
+                )
+        if folder.exists() or folder.is_symlink():
+            if not folder.is_dir() or folder.is_symlink():
+                raise InputError(key, f"got {out}, which is not a directory: expected a new or report directory")
+            empty = next(folder.iterdir(), None) is None
+            if not empty and not _is_report(folder):
+                raise InputError(
+                    key,
+                    f"got {out}, a directory that is not empty and holds no aselin report ({REPORT_MARKER}): "
+                    "expected a new, empty or earlier report directory; nothing was touched",
+                )
+        _writable_ancestor(folder, key, out)
     except OSError as err:
-        raise InputError(key, f"cannot create {folder.parent} ({err.strerror or err})") from None
-    if not os.access(folder.parent, os.W_OK | os.X_OK):
-        raise InputError(key, f"cannot write in {folder.parent} (permission denied)")
+        raise InputError(key, f"cannot use {out} ({err.strerror or err})") from None
     return folder
 
 
@@ -91,10 +101,16 @@ def _alive(pid: int) -> bool:
     return True
 
 
+def _temporary_prefix(target: Path) -> str:
+    """``.<name>.`` for the temporary sibling of ``target``, the name cut so that the whole stays
+    within the 255 bytes a file name may have."""
+    return f".{target.name.encode()[:200].decode(errors='ignore')}."
+
+
 def _remove_stale(folder: Path) -> None:
     """Temporary siblings of ``folder`` left by a report run that was killed: aselin's marker
     inside, and no live process writing them."""
-    for candidate in folder.parent.glob(f".{folder.name}.*"):
+    for candidate in folder.parent.glob(f"{glob_escape(_temporary_prefix(folder))}*"):
         if candidate.suffix not in {".tmp", ".old"} or not candidate.is_dir() or candidate.is_symlink():
             continue
         marker = candidate / REPORT_MARKER
@@ -117,9 +133,10 @@ def write_report_dir(
     """Check ``out`` (:func:`check_report_dir`), let ``fill`` write a new directory, then put it
     in place of ``out``; on any failure or interruption the previous ``out`` stays as it was."""
     folder = check_report_dir(out, inputs, key=key)
-    _remove_stale(folder)
     try:
-        work = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".tmp", dir=folder.parent))
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        _remove_stale(folder)
+        work = Path(tempfile.mkdtemp(prefix=_temporary_prefix(folder), suffix=".tmp", dir=folder.parent))
     except OSError as err:
         raise InputError(key, f"cannot write in {folder.parent} ({err.strerror or err})") from None
     try:
@@ -137,7 +154,7 @@ def write_report_dir(
 def _replace_dir(new: Path, out: Path) -> None:
     """Put ``new`` in place of ``out``: two renames, the old report removed only after."""
     if out.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
+        old = Path(tempfile.mkdtemp(prefix=_temporary_prefix(out), suffix=".old", dir=out.parent))
         old.rmdir()
         out.rename(old)
         new.rename(out)
@@ -149,26 +166,32 @@ def _replace_dir(new: Path, out: Path) -> None:
 def check_csv_target(path: Path | str, inputs: Iterable[Path | str | None] = (), *, key: str = "csv") -> Path:
     """The resolved CSV path, or :class:`InputError` when it is an input, a directory, a file
     aselin did not write, or in a place that cannot be written."""
-    target = _resolved(path)
-    for source in inputs:
-        if source is not None and _resolved(source) == target:
-            raise InputError(key, f"got {path}, which is the input {source}: expected a new or aselin CSV file")
-    if target.is_dir():
-        raise InputError(key, f"got {path}, which is a directory: expected a CSV file path")
-    if target.exists():
-        try:
-            with target.open(encoding="utf-8") as stream:
-                first = stream.readline(4096).rstrip("\n")
-        except (OSError, UnicodeDecodeError):
-            first = ""
-        if not _CSV_HEADER.fullmatch(first):
-            raise InputError(
-                key, f"got {path}, an existing file that is not an aselin CSV: expected a new path; nothing was touched"
-            )
-    if not target.parent.is_dir():
-        raise InputError(key, f"cannot write {path} (no directory {target.parent})")
-    if not os.access(target.parent, os.W_OK | os.X_OK):
-        raise InputError(key, f"cannot write in {target.parent} (permission denied)")
+    try:
+        target = _resolved(path)
+        for source in inputs:
+            if source is not None and _resolved(source) == target:
+                raise InputError(key, f"got {path}, which is the input {source}: expected a new or aselin CSV file")
+        if target.is_dir():
+            raise InputError(key, f"got {path}, which is a directory: expected a CSV file path")
+        if target.exists() and not target.is_file():  # a device, a pipe: never opened (it could block)
+            raise InputError(key, f"got {path}, which is not a regular file: expected a CSV file path")
+        if target.exists():
+            try:
+                with target.open(encoding="utf-8") as stream:
+                    first = stream.readline(4096).rstrip("\n")
+            except UnicodeDecodeError:
+                first = ""
+            if not _CSV_HEADER.fullmatch(first):
+                raise InputError(
+                    key,
+                    f"got {path}, an existing file that is not an aselin CSV: expected a new path; nothing was touched",
+                )
+        if not target.parent.is_dir():
+            raise InputError(key, f"cannot write {path} (no directory {target.parent})")
+        if not os.access(target.parent, os.W_OK | os.X_OK):
+            raise InputError(key, f"cannot write in {target.parent} (permission denied)")
+    except OSError as err:
+        raise InputError(key, f"cannot use {path} ({err.strerror or err})") from None
     return target
 
 
@@ -177,10 +200,16 @@ def write_csv(path: Path | str, text: str, inputs: Iterable[Path | str | None] =
     target = check_csv_target(path, inputs, key=key)
     if not _CSV_HEADER.fullmatch(text.split("\n", 1)[0]):
         raise AssertionError("write_csv writes aselin's histories only")
-    handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:
+        handle, temporary = tempfile.mkstemp(prefix=_temporary_prefix(target), suffix=".tmp", dir=target.parent)
+    except OSError as err:
+        raise InputError(key, f"cannot write {path} ({err.strerror or err})") from None
     try:
         with os.fdopen(handle, "w", encoding="utf-8") as stream:
             stream.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)  # as a file opened for writing would be, not mkstemp's 0600
         os.replace(temporary, target)
     except BaseException as err:
         with contextlib.suppress(OSError):

@@ -11,9 +11,12 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import math
+
 import pytest
 
 from aselin import load_design
+from aselin.models.aero import strip_coefficients
 
 ROOT = Path(__file__).resolve().parents[1]
 DESIGNS = ROOT / "designs"
@@ -33,3 +36,26 @@ def binary():
 @pytest.fixture(scope="session")
 def baseline():
     return load_design(DESIGNS / "baseline.toml")
+
+
+# A number marked REGRESSION is aselin's own result when it was first checked against the
+# analytic and literature cases: no independent reference exists for it, so it only guards
+# against a change, it is not a truth (tests/test_independent.py holds the truths).
+REGRESSION = "regression guard"
+
+
+def binary_divergence_speed(design) -> float:
+    """Analytic divergence of the binary model, sqrt(6 GJ / (rho c^2 s^2 e a_w)) [m/s]
+    (Wright & Cooper, eq. of the two-mode strip wing)."""
+    w, a = design.wing, design.aero
+    e = w.elastic_axis - 0.25
+    return math.sqrt(6 * w.GJ / (a.rho * w.chord**2 * w.semi_span**2 * e * a.lift_slope))
+
+
+def reversal_speed_by_hand(design) -> float:
+    """Control reversal with beta held: the lift per beta vanishes when
+    rho V^2 c^2 s^2 (a_c b_w / 6 - a_w b_c / 8) = a_c GJ (bending carries no steady lift) [m/s]."""
+    w, a = design.wing, design.aero
+    k = strip_coefficients(a.lift_slope, w.elastic_axis, design.control_surface.hinge)
+    v2 = k.a_c * w.GJ / (a.rho * w.chord**2 * w.semi_span**2 * (k.a_c * k.b_w / 6 - k.a_w * k.b_c / 8))
+    return math.sqrt(v2)

@@ -36,7 +36,7 @@ def test_spring_sweep_is_the_foundation_sweep(baseline):
     ase = flutter_sweep(baseline, actuator="spring").to_json()
     ref = flutter_sweep(baseline.with_values({"hinge.actuator": "spring"})).to_json()
     assert ase == ref
-    assert ase["flutter_speed"] == pytest.approx(82.2195, abs=1e-4)  # the literature at high stiffness
+    assert ase["flutter_speed"] == pytest.approx(82.2195, abs=1e-4)  # REGRESSION: the literature at high stiffness
 
 
 @pytest.mark.parametrize("actuator", ["spring", "ema", "sha"])
@@ -75,9 +75,9 @@ def test_flutter_speeds_by_hinge(baseline):
     """The comparison the report and the closing note give (regressions of checked models):
     the EMA lowers the flutter speed against the spring it replaces, the SHA much less."""
     v = {a: flutter_sweep(baseline, actuator=a) for a in ("spring", "ema", "sha")}
-    assert v["spring"].flutter_speed == pytest.approx(82.22, abs=0.01)
-    assert v["ema"].flutter_speed == pytest.approx(77.53, abs=0.05)
-    assert v["sha"].flutter_speed == pytest.approx(81.16, abs=0.05)
+    assert v["spring"].flutter_speed == pytest.approx(82.22, abs=0.01)  # REGRESSION (README table)
+    assert v["ema"].flutter_speed == pytest.approx(77.53, abs=0.05)  # REGRESSION
+    assert v["sha"].flutter_speed == pytest.approx(81.16, abs=0.05)  # REGRESSION
     assert v["ema"].flutter_speed < v["sha"].flutter_speed < v["spring"].flutter_speed
     clearance = 1.15 * baseline.envelope.dive_speed
     assert all(r.flutter_speed > clearance for r in v.values())
@@ -155,7 +155,8 @@ def test_simulate_cli_json_and_csv(tmp_path, capsys):
     )
     assert code == 0
     out = json.loads(capsys.readouterr().out)
-    assert set(out) == {"t", "z_tip", "theta_tip", "beta", "peaks"}
+    assert set(out) == {"t", "z_tip", "theta_tip", "beta", "peaks", "linearly_unstable"}
+    assert out["linearly_unstable"] is False  # 70 m/s, below the EMA's flutter speed
     assert set(out["peaks"]) == {"z_tip", "theta_tip", "beta"}
     z = np.array(out["z_tip"])
     assert out["peaks"]["z_tip"] == z[np.argmax(np.abs(z))]
@@ -181,7 +182,7 @@ def test_simulate_without_gust_is_a_design_error(capsys):
 
 def test_flutter_cli_actuator_flag(capsys):
     assert main(["flutter", str(DESIGNS / "baseline.toml"), "--json", "--actuator", "sha"]) == 0
-    assert json.loads(capsys.readouterr().out)["flutter_speed"] == pytest.approx(81.16, abs=0.05)
+    assert json.loads(capsys.readouterr().out)["flutter_speed"] == pytest.approx(81.16, abs=0.05)  # REGRESSION
     assert main(["flutter", str(DESIGNS / "baseline.toml")]) == 0
     out = capsys.readouterr().out
     assert "EMA" in out and "1.15 V_D           74.75 m/s: margin +3.7 %" in out

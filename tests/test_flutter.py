@@ -12,23 +12,14 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 from aselin import flutter_sweep, load_design, reversal_speed, wing_lti
-from aselin.models.aero import strip_coefficients
 from aselin.models.wing import wing_matrices
 
-from .conftest import DESIGNS
-
-
-def _analytic_binary_divergence(design):
-    # Wright & Cooper, binary model: V_div = sqrt(6 GJ / (rho c^2 s^2 e a_w)) (shared/DESIGN.md §1)
-    w, a = design.wing, design.aero
-    e = w.elastic_axis - 0.25
-    return math.sqrt(6 * w.GJ / (a.rho * w.chord**2 * w.semi_span**2 * e * a.lift_slope))
+from .conftest import DESIGNS, binary_divergence_speed, reversal_speed_by_hand
 
 
 def test_binary_divergence_is_analytic(binary):
     result = flutter_sweep(binary)
-    assert result.divergence_speed == pytest.approx(_analytic_binary_divergence(binary), rel=1e-8)
-    assert result.divergence_speed == pytest.approx(173.571, abs=1e-3)
+    assert result.divergence_speed == pytest.approx(binary_divergence_speed(binary), rel=1e-8)
 
 
 @pytest.mark.parametrize("k_beta", [1e3, 1e4, 1e5])
@@ -164,12 +155,8 @@ def test_tracked_frequencies_cross_where_sorting_would_swap_them(literature):
 
 
 def test_reversal_speed_closed_form(literature):
-    # Hand solution of the static equations with beta held: lift per beta vanishes when
-    # rho V^2 c^2 s^2 (a_c b_w / 6 - a_w b_c / 8) = a_c GJ  (bending carries no steady lift).
-    w, a = literature.wing, literature.aero
-    k = strip_coefficients(a.lift_slope, w.elastic_axis, literature.control_surface.hinge)
-    v2 = k.a_c * w.GJ / (a.rho * w.chord**2 * w.semi_span**2 * (k.a_c * k.b_w / 6 - k.a_w * k.b_c / 8))
-    assert reversal_speed(literature) == pytest.approx(math.sqrt(v2), rel=1e-10)
+    # Hand solution of the static equations with beta held (tests/conftest.py).
+    assert reversal_speed(literature) == pytest.approx(reversal_speed_by_hand(literature), rel=1e-10)
     assert reversal_speed(literature.without_control_surface()) is None
 
 

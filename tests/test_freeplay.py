@@ -203,7 +203,7 @@ def test_sha_lco_cli(capsys):
     assert main([*args, "--speeds", "53", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert [p["stable"] for p in out["points"]] == [False, True]
-    assert out["linear_flutter_speed"] == pytest.approx(81.16, abs=0.01)  # README, ASE flutter table
+    assert out["linear_flutter_speed"] == pytest.approx(81.16, abs=0.01)  # REGRESSION: README, ASE flutter table
 
 
 def test_simulate_nonlinear_cli(capsys):

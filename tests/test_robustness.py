@@ -496,3 +496,138 @@ def test_console_script_exits_0_or_2_never_a_traceback(tmp_path_factory, argv, v
     if result.returncode == 2:
         assert result.stderr.count("\n") == 1
     assert list(folder.iterdir()) == []
+
+
+# --- what the adversarial review found beyond the list ---------------------------------
+
+
+def _design_copy(tmp_path: Path, extra: str = "", name: str = "d.toml", source: str = BASELINE) -> Path:
+    path = tmp_path / name
+    path.write_text(Path(source).read_text(encoding="utf-8") + extra, encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["flutter", BINARY, "--set", "wing.chord=1" + "0" * 400], "wing.chord: got 1000"),
+        (["flutter", BINARY, "--set", "sweep.n=1" + "0" * 5000], "cannot read"),
+        (["flutter", BINARY, "--set", "wing.chord=" + "[" * 3000 + "]" * 3000], "cannot read"),
+        (["flutter", BINARY, "--set", "sweep.n=500", "--v-max", "5e-300"], "sweep.v_max"),
+        (["simulate", BASELINE, "--speed", "60", "--csv", "/tmp/" + "y" * 300 + ".csv"], "--csv: cannot"),
+        (["report", BINARY, "--out", "/tmp/" + "y" * 300], "--out: cannot"),
+        (
+            [
+                "simulate",
+                BASELINE,
+                "--speed",
+                "60",
+                "--nonlinear",
+                "--beta0-deg",
+                "1",
+                "--set",
+                "freeplay.gap_deg=5e-324",
+            ],
+            "gap_deg",
+        ),
+    ],
+)
+def test_review_cases_exit_2_with_one_line(capsys, argv, needle):
+    code, _, err = _run(argv, capsys)
+    assert code == 2 and err.count("\n") == 1 and needle in err, err
+
+
+def test_given_gains_without_a_bandwidth_are_refused(tmp_path, capsys):
+    text = Path(BASELINE).read_text(encoding="utf-8")
+    start = text.index("[ema.targets]")
+    end = text.index("[sha]")
+    gains = "[ema.gains]\nspeed_kp = 1e-9\nspeed_ki = 1e-9\nposition_kp = 1e-9\n\n"
+    path = tmp_path / "gains.toml"
+    path.write_text(text[:start] + gains + text[end:], encoding="utf-8")
+    code, _, err = _run(["loops", str(path)], capsys)
+    assert code == 2 and "ema.gains: the loops these gains make have no finite" in err
+
+
+def test_a_section_given_as_a_value_then_set_into_is_one_line(tmp_path, capsys):
+    path = tmp_path / "v.toml"
+    path.write_text("wing = 5\n", encoding="utf-8")
+    code, _, err = _run(["flutter", str(path), "--set", "wing.chord=1"], capsys)
+    assert code == 2 and "[wing] is a value (5), not a table" in err
+
+
+def test_a_design_with_a_byte_order_mark_reads(tmp_path, capsys):
+    path = tmp_path / "bom.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + Path(BINARY).read_bytes())
+    assert _run(["flutter", str(path), "--json"], capsys)[0] == 0
+
+
+def test_csv_to_a_pipe_is_refused_without_opening_it(tmp_path, capsys):
+    fifo = tmp_path / "pipe.csv"
+    os.mkfifo(fifo)
+    code, _, err = _run(["simulate", BASELINE, "--speed", "60", "--csv", str(fifo)], capsys)
+    assert code == 2 and "not a regular file" in err
+
+
+def test_a_refused_report_creates_no_folder(tmp_path, capsys):
+    out = tmp_path / "new" / "deep" / "r"
+    code, _, _ = _run(["report", BINARY, "--out", str(out), "--set", "wing.chord=-1"], capsys)
+    assert code == 2 and list(tmp_path.iterdir()) == []
+
+
+def test_compare_folders_are_never_the_reports_own_names():
+    from aselin.compare import _folders
+
+    def named(name: str):
+        return dataclasses.replace(load_design_once(), name=name)
+
+    assert _folders(named(".."), named("b")) == ("A_..", "B_b")
+    assert _folders(named("index.html"), named("b")) == ("A_index.html", "B_b")
+    assert _folders(named("a"), named("b")) == ("a", "b")
+
+
+def load_design_once():
+    from aselin import load_design
+
+    return load_design(BINARY)
+
+
+def test_lco_speeds_are_analysed_in_order_and_once(capsys):
+    out = json.loads(
+        _run(["lco", LITERATURE, "--set", "freeplay.gap_deg=0.3", "--speeds", "60,40,60", "--json"], capsys)[1]
+    )
+    speeds = [p["speed"] for p in out["points"]]
+    assert speeds == sorted(speeds) and set(speeds) == {40.0, 60.0}
+    assert all(b == sorted(b) for b in out["branches"])
+
+
+def test_the_clearance_line_never_calls_a_short_sweep_clear(capsys):
+    argv = ["flutter", BASELINE, "--actuator", "spring", "--set", "control_surface.stiffness_per_span=1e3"]
+    assert "NOT CLEARED, the sweep stops at 30 m/s" in _run([*argv, "--v-max", "30"], capsys)[1]
+    argv = ["flutter", BASELINE, "--actuator", "spring", "--set", "aero.rho=10", "--set", "wing.GJ=1"]
+    assert "(divergence at" in _run(argv, capsys)[1]
+
+
+def test_a_linear_response_above_flutter_says_it_grows(capsys):
+    code, out, _ = _run(["simulate", BASELINE, "--speed", "100"], capsys)
+    assert code == 0 and "WARNING: the linear model is unstable at 100 m/s" in out
+    assert json.loads(_run(["simulate", BASELINE, "--speed", "100", "--json"], capsys)[1])["linearly_unstable"]
+
+
+def test_library_entry_points_refuse_what_is_not_a_design_or_a_choice(baseline):
+    import aselin
+    from aselin.analysis.actuators import step_responses
+    from aselin.errors import InputError
+
+    for call in (
+        lambda: aselin.flutter_sweep(None),
+        lambda: aselin.gust_response("designs/baseline.toml", 60.0),
+        lambda: aselin.load_design(None),
+        lambda: aselin.load_design(BASELINE, ["sweep.n"]),
+        lambda: aselin.dynamic_stiffness(baseline, "ema"),
+        lambda: aselin.dynamic_stiffness(baseline, frequency_hz="abc"),
+        lambda: aselin.wing_lti(baseline, 1e6),
+        lambda: step_responses(baseline, "beta_cmd", n=10**8),
+        lambda: step_responses(baseline, "x"),
+    ):
+        with pytest.raises(InputError):
+            call()

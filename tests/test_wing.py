@@ -84,7 +84,7 @@ def test_flap_coefficients_match_glauert_thin_aerofoil_theory():
         k = strip_coefficients(2 * math.pi, 0.48, hinge)
         assert k.a_c == pytest.approx(2 * (math.pi - t_h + math.sin(t_h)), rel=1e-12)
         assert k.b_c == pytest.approx(-math.sin(t_h) * (1 - math.cos(t_h)) / 2, rel=1e-12)
-    assert strip_coefficients(2 * math.pi, 0.48, 0.8).a_c == pytest.approx(3.45459, rel=1e-5)
+    assert strip_coefficients(2 * math.pi, 0.48, 0.8).a_c == pytest.approx(3.45459, rel=1e-5)  # the vortex lattice's
 
 
 @pytest.mark.parametrize("speed", SPEEDS)

@@ -15,8 +15,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from aselin.analysis.loops import design_loops, loop_models, surface_inertia
-from aselin.design import Design
-from aselin.errors import InputError
+from aselin.design import Design, check_design
+from aselin.errors import MAX_SAMPLES, POSITIVE_TIME, InputError, one_of
 from aselin.models.actuator import actuator_lti, attach_inertia
 from aselin.models.ema import ema_drive, rigid_variant
 from aselin.models.sha import piston_inertia, sha_drive
@@ -42,8 +42,19 @@ FREQUENCY_HZ = np.logspace(-2, 3, 501)  # default grid of the stiffness and Bode
 Kind = Literal["ema", "sha"]
 
 
+def _kinds(actuators: object) -> None:
+    """``actuators``: a non-empty tuple or list of 'ema' and 'sha'."""
+    if isinstance(actuators, str) or not isinstance(actuators, tuple | list) or not actuators:
+        raise InputError("actuators", f"got {actuators!r}, expected a tuple of 'ema' and/or 'sha'")
+    for kind in actuators:
+        one_of("actuators", kind, ("ema", "sha"))
+
+
 def _grid(frequency_hz: ArrayLike | None) -> np.ndarray:
-    f = FREQUENCY_HZ if frequency_hz is None else np.asarray(frequency_hz, dtype=float)
+    try:
+        f = FREQUENCY_HZ if frequency_hz is None else np.asarray(frequency_hz, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError("frequency_hz", f"got {frequency_hz!r}, expected positive frequencies [Hz]") from None
     if f.ndim != 1 or not 0 < f.size <= MAX_FREQUENCIES or np.any(f <= 0) or not np.all(np.isfinite(f)):
         raise InputError("frequency_hz", f"expected a 1-D array of 1 to {MAX_FREQUENCIES:,} positive frequencies [Hz]")
     return f
@@ -99,7 +110,9 @@ def dynamic_stiffness(
 
     ``with_rigid_ema`` adds the EMA without its first mechanical mode (seed fig. 3.19).
     """
+    check_design(design)
     f = _grid(frequency_hz)
+    _kinds(actuators)
     labels, curves = [], []
     for kind in actuators:
         labels.append(kind)
@@ -146,8 +159,15 @@ def step_responses(
     actuators: tuple[Kind, ...] = ("ema",),
     n: int = 3001,
 ) -> StepResponse:
-    """Unit-step responses of beta_act to ``beta_cmd`` (1 rad) or ``T_ext`` (1 N m)."""
-    t = np.linspace(0.0, t_end, n)
+    """Unit-step responses of beta_act to ``beta_cmd`` (1 rad) or ``T_ext`` (1 N m), at ``n``
+    times (2 to :data:`aselin.errors.MAX_SAMPLES`) from 0 to ``t_end`` [s]."""
+    check_design(design)
+    one_of("input_name", input_name, ("beta_cmd", "T_ext"))
+    _kinds(actuators)
+    t_end = POSITIVE_TIME.validate("t_end", t_end)
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 2 <= n <= MAX_SAMPLES:
+        raise InputError("n", f"got {n!r}, expected an integer from 2 to {MAX_SAMPLES:,}")
+    t = np.linspace(0.0, t_end, int(n))
     labels, curves = [], []
     cases = [(k, False) for k in actuators] + ([("ema", True)] if rigid_ema else [])
     for kind, rigid in cases:
@@ -180,6 +200,7 @@ class LoopResponse:
 
 
 def loop_responses(design: Design, frequency_hz: ArrayLike | None = None) -> LoopResponse:
+    check_design(design)
     f = _grid(frequency_hz)
     loops = design_loops(design)
     models = loop_models(design.ema, loops.gains, surface_inertia(design))
@@ -228,6 +249,7 @@ def _root_locus(name: str, open_loop: control.StateSpace) -> RootLocus:
 
 def loop_root_loci(design: Design) -> tuple[RootLocus, RootLocus]:
     """Root loci of the speed loop (PI shape fixed, both gains scaled) and of the position loop."""
+    check_design(design)
     loops = design_loops(design)
     models = loop_models(design.ema, loops.gains, surface_inertia(design))
     return _root_locus("speed", models.speed_open), _root_locus("position", models.position_open)
@@ -244,17 +266,23 @@ def freeplay_stiffness(
     curves hold for every gap. The SHA's piston is on the surface side of the gap, as in the
     ASE model (:func:`aselin.models.ase.far_side_map`).
     """
+    check_design(design)
     from aselin.models.actuator import close_output_node, through_freeplay
     from aselin.models.ase import ase_parts, far_side_map
     from aselin.models.freeplay import deadzone_gain
 
-    if kind not in {"ema", "sha"}:
-        raise InputError("kind", f"got {kind!r}, expected 'ema' or 'sha'")
+    one_of("kind", kind, ("ema", "sha"))
     f = _grid(frequency_hz)
     parts = ase_parts(design, kind)
     far = far_side_map(design, parts)
     labels, curves = [kind], [stiffness_of(actuator_lti(design, kind), f)]
-    for ratio in np.asarray(amplitude_ratios, dtype=float):
+    try:
+        ratios = np.asarray(amplitude_ratios, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        ratios = np.array([np.nan])
+    if ratios.ndim != 1 or not 1 <= ratios.size <= 100 or not np.all(np.isfinite(ratios)):
+        raise InputError("amplitude_ratios", f"got {amplitude_ratios!r}, expected 1 to 100 finite ratios A/delta > 1")
+    for ratio in ratios:
         gain = float(deadzone_gain(ratio))
         if gain <= 0:
             raise InputError(

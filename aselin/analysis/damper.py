@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
 from aselin.analysis.flutter import FlutterResult, flutter_sweep, speed_grid
-from aselin.design import Design, DesignError
+from aselin.design import Design, DesignError, check_design
 from aselin.errors import InputError
 from aselin.models.ase import ase_airspeed_model
 
@@ -136,6 +136,7 @@ def damper_design(design: Design, dampers: ArrayLike | None = None) -> DamperRes
     """The flutter speed of ``design`` with the EMA failed (its ``[failure]``), against the
     hinge damper over ``dampers`` [N m s/rad] (default :func:`default_dampers`), and the
     smallest damper above which the requirement 1.15 V_D holds over the whole range."""
+    check_design(design)
     if design.failure is None:
         raise DesignError("failure", "missing, expected a table: the failure mode the damper is for")
     if design.ema is None:

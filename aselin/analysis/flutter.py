@@ -19,7 +19,7 @@ from scipy.optimize import brentq
 
 from aselin.analysis.static import reversal_speed
 from aselin.analysis.tracking import mac, track_modes
-from aselin.design import Design, DesignError
+from aselin.design import Design, DesignError, check_design
 from aselin.errors import AIRSPEED, check_speeds
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.ase import ase_airspeed_model
@@ -347,6 +347,7 @@ def flutter_sweep(
         (the literature spring when the design has no ``[hinge]``). Ignored, and must be
         ``None``, for the binary model.
     """
+    check_design(design)
     v = speed_grid(design) if speeds is None else speeds
     if design.control_surface is None:
         if actuator is not None:

@@ -12,7 +12,8 @@ from typing import TYPE_CHECKING
 import control
 import numpy as np
 
-from aselin.design import Design, DesignError, Gust
+from aselin.analysis.flutter import neutral_band, spectral_radius
+from aselin.design import Design, DesignError, Gust, check_design
 from aselin.errors import FLIGHT_SPEED, POSITIVE_TIME, InputError, check_finite_response, check_samples
 from aselin.models.ase import ase_lti
 
@@ -91,6 +92,9 @@ class GustResponse:
     actuator: str
     amplitude: float  # [m/s]
     length: float  # [m]
+    # the model has a root on or right of the imaginary axis at this speed: the response does not
+    # die out, it grows (or rings) without bound, and its peaks are those of the run's length
+    linearly_unstable: bool = False
 
     @property
     def peaks(self) -> Peaks:
@@ -98,7 +102,7 @@ class GustResponse:
 
     def to_json(self) -> dict[str, object]:
         """The JSON contract of ``aselin simulate --json``."""
-        return history_json(self)
+        return {**history_json(self), "linearly_unstable": self.linearly_unstable}
 
     def to_csv(self) -> str:
         return history_csv(self, ("w_gust_m_per_s", self.w_gust))
@@ -125,6 +129,7 @@ def gust_response(
     ``amplitude`` [m/s] and ``length`` [m] default to the design's ``[gust]``; ``t_end`` [s]
     to max(5 s, 4 t_g); ``dt`` [s] to min(t_g/100, 2 ms).
     """
+    check_design(design)
     if design.control_surface is None:
         raise DesignError("control_surface", "missing, expected a table: the gust response reports beta")
     speed = FLIGHT_SPEED.validate("speed", speed)
@@ -137,12 +142,16 @@ def gust_response(
     gust = Gust(amplitude=amplitude, length=length)  # checked like the design's [gust]
     amplitude, length = gust.amplitude, gust.length
     duration = length / speed
+    # With the default run length the speed sets it (the gust lasts L_g / V): name the speed.
+    key = "speed" if t_end is None else "t_end"
     t_end = max(5.0, 4 * duration) if t_end is None else POSITIVE_TIME.validate("t_end", t_end)
     dt = min(duration / 100, 2e-3) if dt is None else POSITIVE_TIME.validate("dt", dt)
-    check_samples("t_end", t_end, dt)
+    check_samples(key, t_end, dt)
     t = np.arange(0.0, t_end + 0.5 * dt, dt)
     w = one_minus_cosine(t, amplitude, duration)
     sys = ase_lti(design, speed, actuator)
+    lam = np.linalg.eigvals(sys.A)
+    unstable = bool(np.any(lam.real > -neutral_band(lam, spectral_radius(lam))))
     u = np.vstack([np.zeros_like(t), w])  # beta_cmd, w_gust
     response = control.forced_response(sys, t, u)
     y = np.asarray(response.outputs)
@@ -158,6 +167,7 @@ def gust_response(
         actuator=design.actuator if actuator is None else actuator,
         amplitude=float(amplitude),
         length=float(length),
+        linearly_unstable=unstable,
     )
 
 

@@ -28,7 +28,7 @@ import scipy.linalg
 from numpy.typing import ArrayLike
 
 from aselin.analysis.flutter import flutter_sweep, neutral_band, spectral_radius
-from aselin.design import Design, DesignError
+from aselin.design import Design, DesignError, check_design
 from aselin.errors import check_speeds
 from aselin.models.ase import ase_airspeed_model
 from aselin.models.freeplay import gain_amplitude
@@ -248,11 +248,13 @@ def linearly_unstable(a: np.ndarray) -> bool:
 
 def lco_analysis(design: Design, *, actuator: str | None = None, speeds: ArrayLike | None = None) -> LcoResult:
     """Describing-function LCOs of the design's hinge freeplay at each speed [m/s] (at most
-    :data:`aselin.errors.MAX_SPEEDS` of them, each in (0, 340]).
+    :data:`aselin.errors.MAX_SPEEDS` of them, each in (0, 340]; analysed in increasing order,
+    each once).
 
     At a speed where the linear model (the gap closed) is unstable or neutral, any motion large
     enough grows without bound: no cycle is reported there, the speed is listed in
     ``unstable_speeds``."""
+    check_design(design)
     if design.control_surface is None:
         raise DesignError("control_surface", "missing, expected a table: the freeplay is at its hinge")
     kind = design.actuator if actuator is None else actuator
@@ -262,7 +264,7 @@ def lco_analysis(design: Design, *, actuator: str | None = None, speeds: ArrayLi
     free = ase_airspeed_model(design, kind, contact=0.0)
     held = ase_airspeed_model(design, kind, contact=1.0)
     linear = flutter_sweep(design, actuator=kind).flutter_speed
-    v = default_speeds(design, linear) if speeds is None else check_speeds("speeds", speeds)
+    v = default_speeds(design, linear) if speeds is None else np.unique(check_speeds("speeds", speeds))
     points: list[LcoPoint] = []
     unstable: list[float] = []
     delta_deg = gap_deg / 2

@@ -19,7 +19,11 @@ Every achieved figure is then measured independently on python-control models.
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import functools
+import signal
+import threading
 from dataclasses import dataclass
 from typing import Any
 
@@ -28,7 +32,7 @@ import control
 import numpy as np
 import scipy.linalg
 
-from aselin.design import Design, DesignError, Ema, EmaGains, EmaTargets
+from aselin.design import Design, DesignError, Ema, EmaGains, EmaTargets, check_design
 from aselin.models.actuator import attach_inertia
 from aselin.models.ema import ema_drive, ema_mechanics, speed_controller
 from aselin.models.wing import wing_matrices
@@ -270,8 +274,11 @@ def _min_damping(sys: control.StateSpace) -> float:
 
 
 def _bandwidth_hz(closed: control.StateSpace) -> float:
-    """python-control's -3 dB bandwidth [Hz]."""
-    return float(control.bandwidth(closed)) / (2 * np.pi)
+    """python-control's -3 dB bandwidth [Hz] (nan when it finds none: measure() refuses it)."""
+    try:
+        return float(control.bandwidth(closed)) / (2 * np.pi)
+    except ValueError:  # its bracket finds no -3 dB crossing: a loop with no usable bandwidth
+        return float("nan")
 
 
 def measure(models: LoopModels) -> LoopFigures:
@@ -279,7 +286,7 @@ def measure(models: LoopModels) -> LoopFigures:
     _, pm_s, _, _ = control.margin(models.speed_open)
     _, pm_p, _, _ = control.margin(models.position_open)
     sens = control.frequency_response(control.feedback(1, models.speed_open), GRID)
-    return LoopFigures(
+    figures = LoopFigures(
         speed_bandwidth_hz=_bandwidth_hz(models.speed_closed),
         position_bandwidth_hz=_bandwidth_hz(models.position_closed),
         speed_phase_margin_deg=float(pm_s),
@@ -287,6 +294,14 @@ def measure(models: LoopModels) -> LoopFigures:
         closed_loop_min_damping=_min_damping(models.loaded),
         speed_max_sensitivity=float(np.max(np.abs(sens.complex))),
     )
+    bad = [name for name, value in dataclasses.asdict(figures).items() if not np.isfinite(value)]
+    if bad:
+        raise DesignError(
+            "ema.gains",
+            f"the loops these gains make have no finite {', '.join(bad)}: expected gains that give the speed "
+            "and position loops a -3 dB bandwidth and a phase margin",
+        )
+    return figures
 
 
 # --- the NLP ----------------------------------------------------------------------------
@@ -387,6 +402,23 @@ def _solver(problem: _Problem) -> _Solver:
     return _Solver(problem, nlp, len(eq), len(ineq))
 
 
+@contextlib.contextmanager
+def _interrupt_afterwards():
+    """Ctrl-C during an IPOPT solve: let the solve finish, then raise KeyboardInterrupt. (CasADi
+    would catch it, stop the solve and report a failure, which reads as an infeasible target.)"""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda number, _frame: caught.append(number))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
 def _solve(
     problem: _Problem, ema: Ema, load_inertia: float, speed_bandwidth_hz: float
 ) -> tuple[np.ndarray, str, int, bool]:
@@ -401,7 +433,8 @@ def _solve(
     ubx = np.array([np.inf, np.inf, np.inf, np.log(1.5 * wbs), np.log(1.5 * wbp)])
     iterations = 0
     for x0 in problem.starts(ema, load_inertia, wbs):
-        sol = solver.nlp(x0=x0, p=wbs, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
+        with _interrupt_afterwards():
+            sol = solver.nlp(x0=x0, p=wbs, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
         stats = solver.nlp.stats()
         iterations += int(stats["iter_count"])
         if stats["success"]:
@@ -474,6 +507,7 @@ def _predicted(problem: _Problem, z: np.ndarray) -> LoopFigures:
 
 def design_loops(design: Design) -> LoopDesign:
     """The EMA's gains (designed from ``[ema.targets]`` or given in ``[ema.gains]``), verified."""
+    check_design(design)
     if design.ema is None:
         raise DesignError("ema", "missing, expected a table: the design has no EMA")
     return _design(design.ema, surface_inertia(design))

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from aselin.design import Design
+from aselin.design import Design, check_design
 from aselin.models.wing import wing_matrices
 
 __all__ = ["reversal_speed"]
@@ -26,6 +26,7 @@ def reversal_speed(design: Design) -> float | None:
 
     Returns ``None`` for a wing without control surface or without a real reversal speed.
     """
+    check_design(design)
     wm = wing_matrices(design)
     if not wm.has_control:
         return None

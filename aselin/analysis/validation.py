@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from aselin.analysis.lco import LcoResult, lco_analysis
-from aselin.design import Design, DesignError
+from aselin.design import Design, DesignError, check_design
 from aselin.sim.freeplay import simulate_freeplay
 
 if TYPE_CHECKING:
@@ -111,6 +111,7 @@ def validate_lco(
     design: Design, *, actuator: str | None = None, speeds: np.ndarray | None = None, t_end: float = 30.0
 ) -> LcoValidation:
     """Simulate at 8 speeds (by default spread over the DF's LCO range) and compare."""
+    check_design(design)
     if design.freeplay is None or design.freeplay.gap_deg <= 0:
         raise DesignError("freeplay.gap_deg", "expected a gap > 0: validate-lco simulates the freeplay")
     df = lco_analysis(design, actuator=actuator)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import control
 import numpy as np
 
+from aselin.design import check_design
 from aselin.errors import InputError
 
 __all__ = ["actuator_lti", "attach_inertia", "close_output_node", "static_gain"]
@@ -128,6 +129,7 @@ def actuator_lti(design, kind: str, *, rigid: bool = False) -> control.StateSpac
     stiffness is S = T_ext/beta_act with beta_cmd = 0; the command response is
     beta_act/beta_cmd with T_ext = 0.
     """
+    check_design(design)
     from aselin.analysis.loops import ema_gains
     from aselin.design import DesignError
     from aselin.models.ema import ema_drive, rigid_variant

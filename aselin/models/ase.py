@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from aselin.design import Design, DesignError
+from aselin.design import Design, DesignError, check_design
 from aselin.errors import InputError
 from aselin.models.actuator import NODE_INPUTS, through_freeplay
 from aselin.models.airspeed import AirspeedModel
@@ -122,6 +122,7 @@ def ase_lti(design: Design, speed: float, actuator: str | None = None) -> contro
     ``theta_tip`` [rad], ``beta`` [rad], ``T_hinge`` [N m] and the actuator's own (EMA:
     ``omega_m``, ``i``, ``i_cmd``; SHA: ``x_v``); the wing's and the drive's named states.
     """
+    check_design(design)
     parts = ase_parts(design, actuator)
     wing = wing_lti(design, speed, hinge_spring=False, hinge_inertia=parts.hinge_inertia, rate_output=True)
     drive = parts.drive

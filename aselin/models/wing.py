@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from aselin.design import Design
-from aselin.errors import InputError
+from aselin.design import Design, check_design
+from aselin.errors import AIRSPEED
 from aselin.models.aero import StripCoefficients, strip_coefficients
 from aselin.models.airspeed import AirspeedModel
 
@@ -158,8 +158,8 @@ def wing_lti(
     ``rate_output``, which an actuator's drive needs); states the coordinates and their rates.
     ``hinge_spring`` and ``hinge_inertia`` are those of :func:`wing_matrices`.
     """
-    if not np.isfinite(speed) or speed < 0:
-        raise InputError("speed", f"got {speed}, expected a finite airspeed >= 0 [m/s]")
+    check_design(design)
+    speed = AIRSPEED.validate("speed", speed)
     wm = wing_matrices(design, hinge_spring=hinge_spring, hinge_inertia=hinge_inertia)
     n = wm.n
     m_inv = np.linalg.inv(wm.mass)

@@ -22,7 +22,7 @@ import scipy.linalg
 from scipy.optimize import brentq
 
 from aselin.analysis.gust import SIGNALS, Peaks, history_csv, history_json
-from aselin.design import Design, DesignError, Gust
+from aselin.design import Design, DesignError, Gust, check_design
 from aselin.errors import AIRSPEED, POSITIVE_TIME, Bound, InputError, check_finite_response, check_samples
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.ase import ase_airspeed_model, ase_parts, far_side_map
@@ -122,6 +122,7 @@ def _edge_function(s: float, m: np.ndarray, z: np.ndarray, gz: np.ndarray, edge:
     return float(gz @ (scipy.linalg.expm(m * s) @ z)) - edge
 
 
+SMALL_ANGLE = 1.6  # [rad] (about 90 deg): the largest initial surface rotation accepted
 SUBSTEPS = 8  # points per sample step at which the switching surfaces are watched
 EXTRA = 5  # generator states appended to x: cos Wt, sin Wt (gust), 1, cos Wc t, sin Wc t (command)
 
@@ -289,6 +290,7 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
     crossed within a sample step is located by root-finding on that exact solution, and the
     rest of the step continues in the new region.
     """
+    check_design(design)
     fp = design.freeplay
     if fp is None or fp.gap_deg <= 0:
         raise DesignError("freeplay.gap_deg", "expected a gap > 0 for the nonlinear simulation")
@@ -296,11 +298,13 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
     if kind == "ema-failed":
         raise DesignError("hinge.actuator", "got 'ema-failed', expected 'spring', 'ema' or 'sha': no freeplay model")
     speed = AIRSPEED.validate("speed", speed)
-    beta0 = Bound(unit="rad").validate("beta0", beta0)
+    beta0 = Bound(-SMALL_ANGLE, SMALL_ANGLE, unit="rad", why="the models are linear in beta: small angles").validate(
+        "beta0", beta0
+    )
     t_end, dt = POSITIVE_TIME.validate("t_end", t_end), POSITIVE_TIME.validate("dt", dt)
     check_samples("t_end", t_end, dt)
     command_amplitude = Bound(unit="rad").validate("command_amplitude", command_amplitude)
-    command_frequency_hz = Bound(0.0, None, low_open=True, unit="Hz").validate(
+    command_frequency_hz = Bound(0.0, 0.25 / dt, low_open=True, unit="Hz", why="4 samples per period").validate(
         "command_frequency_hz", command_frequency_hz
     )
     pieces = _Pieces(design, kind, speed, saturate=saturate)

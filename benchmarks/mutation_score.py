@@ -1,0 +1,82 @@
+"""The mutation score of the physics modules, per module, and the surviving mutants (``make mutation``).
+
+Reads what ``mutmut run`` left in ``mutants/`` (its per-module ``.meta`` files). A mutant counts
+as killed when a test failed (or timed out) with it; one that no test runs ("no tests") counts
+as a survivor, since nothing would catch that bug either. Equivalent mutants (the same
+behaviour, such as a tolerance changed within its slack) are listed in
+``benchmarks/mutation_equivalent.txt`` with the reason, one ``name  # reason`` per line, and
+left out of the score. Prints Markdown.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections import Counter, defaultdict
+from pathlib import Path
+
+from mutmut.stats import status_by_exit_code
+
+ROOT = Path(__file__).resolve().parents[1]
+KILLED = {"killed", "timeout", "caught by type check", "segfault"}
+TARGET = 0.85
+
+
+def _equivalent() -> dict[str, str]:
+    path = ROOT / "benchmarks" / "mutation_equivalent.txt"
+    if not path.exists():
+        return {}
+    out = {}
+    for line in path.read_text(encoding="utf-8").splitlines():
+        name, _, reason = line.partition("#")
+        if name.strip():
+            out[name.strip()] = reason.strip()
+    return out
+
+
+def main() -> int:
+    metas = sorted((ROOT / "mutants" / "aselin").rglob("*.py.meta"))
+    if not metas:
+        print("no mutmut results under mutants/: run `make mutation` first", file=sys.stderr)
+        return 2
+    equivalent = _equivalent()
+    counts: dict[str, Counter] = defaultdict(Counter)
+    survivors: dict[str, list[str]] = defaultdict(list)
+    for meta in metas:
+        module = str(meta.relative_to(ROOT / "mutants")).removesuffix(".meta")
+        for name, code in json.loads(meta.read_text(encoding="utf-8"))["exit_code_by_key"].items():
+            status = status_by_exit_code[code]
+            if name in equivalent:
+                counts[module]["equivalent"] += 1
+            elif status in KILLED:
+                counts[module]["killed"] += 1
+            elif status == "not checked":
+                counts[module]["not checked"] += 1
+            else:
+                counts[module]["survived"] += 1
+                survivors[module].append(f"{name} ({status})")
+    print("# Mutation score of the physics modules\n")
+    print("| module | killed | survived | equivalent | not checked | score |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    total = Counter()
+    for module, c in sorted(counts.items()):
+        if not sum(c.values()):
+            continue
+        total.update(c)
+        decided = c["killed"] + c["survived"]
+        score = f"{100 * c['killed'] / decided:.1f} %" if decided else "-"
+        print(f"| {module} | {c['killed']} | {c['survived']} | {c['equivalent']} | {c['not checked']} | {score} |")
+    decided = total["killed"] + total["survived"]
+    overall = total["killed"] / decided if decided else 0.0
+    print(
+        f"| **all** | {total['killed']} | {total['survived']} | {total['equivalent']} | {total['not checked']} "
+        f"| **{100 * overall:.1f} %** (target {100 * TARGET:.0f} %) |"
+    )
+    print("\n## Survivors (`mutmut show NAME` shows each)\n")
+    for module, names in sorted(survivors.items()):
+        print(f"- {module}: " + ", ".join(sorted(names)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,123 @@
+"""The report of the baseline design: its files, its numbers, its page (one report shared)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from aselin.report import write_report
+
+from .conftest import binary_divergence_speed, reversal_speed_by_hand
+
+# One report for the whole module: xdist keeps these tests on one worker.
+pytestmark = pytest.mark.xdist_group("baseline_report")
+
+ACTUATOR_FIGURES = {
+    "fig_3_5_speed_root_locus.png",
+    "fig_3_6_speed_bode.png",
+    "fig_3_7_position_root_locus_high.png",
+    "fig_3_8_position_root_locus_low.png",
+    "fig_3_6_position_bode.png",
+    "fig_3_14_ema_compliance.png",
+    "fig_3_15_ema_stiffness.png",
+    "fig_3_16_ema_torque_step.png",
+    "fig_3_17_ema_command_step.png",
+    "fig_3_19_ema_stiffness_mechanical_mode.png",
+    "fig_3_20_ema_torque_step_mechanical_mode.png",
+    "fig_3_21_ema_command_step_mechanical_mode.png",
+    "fig_3_31_sha_stiffness.png",
+    "fig_3_32_ema_vs_sha_stiffness.png",
+    "fig_3_33_ema_vs_sha_freeplay.png",
+    "fig_3_27_ema_compliance_freeplay.png",
+    "fig_3_26_sine_fft.png",
+}
+
+DESIGN_FIGURES = {"fig_4_6_real_part.png", "fig_4_7_root_locus.png", "fig_4_8_damping.png", "fig_4_9_frequency.png"}
+
+ASE_FIGURES = {
+    "fig_lco_spring.png",
+    "fig_lco_ema.png",
+    "fig_lco_sha.png",
+    "fig_4_21_freeplay_gust_responses.png",
+    "fig_4_35_freeplay_fft_z.png",
+    "fig_4_25_4_34_freeplay_gust_by_speed.png",
+    "fig_4_37_freeplay_fft_beta_by_speed.png",
+    "fig_ema_limits.png",
+    "fig_4_47_damper_flutter_speed.png",
+    "fig_4_50_failure_gust_beta.png",
+    "fig_4_52_failure_fft.png",
+    "fig_4_38_damping_by_actuator.png",
+    "fig_4_39_frequency_by_actuator.png",
+    "fig_4_12_gust_responses.png",
+    "fig_4_16_fft_z.png",
+    "fig_4_35_4_43_gust_by_actuator.png",
+    "fig_2_6_2_8_literature_gust.png",  # the literature model needs the baseline's [gust]
+    "fig_2_9_literature_gust_flutter.png",
+}
+
+EXPECTED_FIGURES = {
+    "fig_2_3_vg_low.png",
+    "fig_2_4_vg_medium.png",
+    "fig_2_5_vg_high.png",
+    "fig_B_0_4_binary_no_aero_damping.png",
+    "fig_B_0_5_binary_quasi_steady.png",
+    "fig_B_0_6_binary_unsteady.png",
+    *DESIGN_FIGURES,
+}
+
+
+@pytest.fixture(scope="module")
+def report_dir(tmp_path_factory, baseline):
+    out = tmp_path_factory.mktemp("report") / "baseline"
+    write_report(baseline, out)
+    return out
+
+
+def test_report_contents(report_dir, baseline):
+    files = {p.name for p in report_dir.iterdir()}
+    figures = EXPECTED_FIGURES | ACTUATOR_FIGURES | ASE_FIGURES
+    svg = {name.replace(".png", ".svg") for name in figures}  # every figure also as SVG
+    assert files == figures | svg | {"index.html", "summary.json", ".aselin-report"}
+    assert all((report_dir / name).read_text()[:200].lstrip().startswith("<?xml") for name in svg)
+    for name in EXPECTED_FIGURES:
+        assert (report_dir / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    summary = json.loads((report_dir / "summary.json").read_text())
+    cases = summary["cases"]
+    assert cases["literature_low"]["flutter_speed"] == pytest.approx(37.4245, abs=1e-4)  # REGRESSION
+    assert cases["literature_high"]["flutter_speed"] == pytest.approx(82.2195, abs=1e-4)  # REGRESSION
+    assert cases["binary_unsteady"]["divergence_speed"] == pytest.approx(binary_divergence_speed(baseline), rel=1e-8)
+    assert cases["design"]["reversal_speed"] == pytest.approx(reversal_speed_by_hand(baseline), rel=1e-10)
+    assert cases["design"] == {**cases["ase_ema"], "title": cases["design"]["title"]}
+    assert cases["ase_spring"]["flutter_speed"] == cases["literature_high"]["flutter_speed"]  # the same hinge
+    assert summary["required_speed"] == pytest.approx(1.15 * 65.0)
+    freeplay = summary["freeplay"]
+    assert [o["gap_deg"] for o in freeplay["gust_onset"]] == [0.0, 0.3, 0.6, 1.0]
+    assert freeplay["gust_onset"][0]["simulated_speed"] == pytest.approx(cases["design"]["flutter_speed"])
+    for o in freeplay["gust_onset"][1:]:  # freeplay lowers the speed at which the gust response lives on
+        assert o["simulated_speed"] < freeplay["gust_onset"][0]["simulated_speed"]
+    assert freeplay["ema"]["max_amplitude_error"] < 0.3
+    assert cases["binary_no_aero_damping"]["crossings"][1]["kind"] == "recovery"
+    actuators = summary["actuators"]
+    assert actuators["loops"]["achieved"]["speed_bandwidth_hz"] == pytest.approx(15.0, rel=0.02)
+    at = actuators["stiffness_at_flutter"]
+    assert at["frequency_hz"] == pytest.approx(cases["ase_spring"]["flutter_frequency_hz"], rel=1e-12)
+    assert at["sha"]["phase_deg"] > 0  # the SHA damps the hinge at the flutter frequency
+    failure = summary["failure"]
+    assert failure["sized_for"] == "declutched"
+    assert [(c["mode"], c["short_circuit"]) for c in failure["cases"]] == [
+        ("motor-off", False),
+        ("motor-off", True),
+        ("declutched", False),
+    ]
+    assert all(c["confirmed"] for c in failure["cases"])
+    assert failure["min_damper"] == failure["cases"][2]["min_damper"] > 0
+
+
+def test_report_html_is_offline_and_shows_every_figure(report_dir):
+    page = (report_dir / "index.html").read_text()
+    assert "http://" not in page and "https://" not in page
+    for number, name in enumerate(sorted(EXPECTED_FIGURES | ACTUATOR_FIGURES | ASE_FIGURES), start=1):
+        assert f'src="{name}"' in page and f'href="{name.replace(".png", ".svg")}"' in page
+        assert f"<b>Figure {number}.</b>" in page  # numbered, one caption each
+    assert "<table>" in page and "flutter speed [m/s]" in page

@@ -1,0 +1,75 @@
+"""Reports as files: reproducible, atomic when they fail, and compared (literature design,
+one report shared with the comparison's own)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import pytest
+
+from aselin.compare import write_comparison
+from aselin.report import write_report
+
+# One report for the whole module: xdist keeps these tests on one worker.
+pytestmark = pytest.mark.xdist_group("literature_report")
+
+
+@pytest.fixture(scope="module")
+def literature_report(tmp_path_factory, literature):
+    return write_report(literature, tmp_path_factory.mktemp("literature") / "literature")
+
+
+@pytest.fixture(scope="module")
+def comparison(tmp_path_factory, literature):
+    """Seed Table 2.2's medium control stiffness (the literature design) against the high one."""
+    stiff = literature.with_values({"control_surface.stiffness_per_span": 1e5})
+    return write_comparison(literature, stiff, tmp_path_factory.mktemp("compare") / "cmp")
+
+
+def test_report_is_reproducible(literature_report, comparison):
+    """The comparison renders the literature design's report again, in another process state:
+    the same summary.json and byte-identical SVGs (no date, fixed ids)."""
+    again = comparison / "A_literature"
+    assert (again / "summary.json").read_text() == (literature_report / "summary.json").read_text()
+    svgs = sorted(literature_report.glob("*.svg"))
+    assert svgs
+    for svg in svgs:
+        assert (again / svg.name).read_bytes() == svg.read_bytes(), svg.name
+
+
+def test_failed_report_leaves_the_previous_one(literature_report, literature, tmp_path, monkeypatch):
+    out = tmp_path / "rep"
+    shutil.copytree(literature_report, out)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+
+    def broken(*_args, **_kwargs):
+        raise RuntimeError("plotting failed")
+
+    monkeypatch.setattr("aselin.report.plot_vf_vg", broken)
+    with pytest.raises(RuntimeError, match="plotting failed"):
+        write_report(literature, out)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]  # no temporary left behind
+
+
+def test_compare_report(comparison):
+    out = comparison
+    assert {p.name for p in out.iterdir()} >= {
+        "A_literature",
+        "B_literature",
+        "index.html",
+        "summary.json",
+        "fig_compare_vg.png",
+        "fig_compare_vg.svg",
+        "fig_compare_lco.png",
+    }
+    for sub in ("A_literature", "B_literature"):  # each design's full report
+        assert (out / sub / "index.html").exists() and (out / sub / "summary.json").exists()
+    rows = {r["quantity"]: r for r in json.loads((out / "summary.json").read_text())["differences"]}
+    design = rows["cases.design.flutter_speed"]  # seed Table 2.2: medium against high stiffness
+    assert design["a"] == pytest.approx(74.81, abs=0.01) and design["b"] == pytest.approx(82.22, abs=0.01)  # REGRESSION
+    assert "cases.literature_low.flutter_speed" not in rows  # the literature cases are the same
+    page = (out / "index.html").read_text()
+    assert "http" not in page and 'href="A_literature/index.html"' in page
+    assert "cases.design.flutter_speed" in page and "+7.409 (+9.9 %)" in page
