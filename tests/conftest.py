@@ -12,6 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 
 import math
+import sys
 
 import pytest
 
@@ -59,3 +60,16 @@ def reversal_speed_by_hand(design) -> float:
     k = strip_coefficients(a.lift_slope, w.elastic_axis, design.control_surface.hinge)
     v2 = k.a_c * w.GJ / (a.rho * w.chord**2 * w.semi_span**2 * (k.a_c * k.b_w / 6 - k.a_w * k.b_c / 8))
     return math.sqrt(v2)
+
+
+@pytest.fixture(autouse=True)
+def _fresh_caches_under_mutation():
+    """Under mutation testing (mutmut sets MUTANT_UNDER_TEST in its forked workers) every memoised
+    result (the loop design, the NLP, the bialternate map) is dropped before each test: a cache
+    warmed before the fork would hand the unmutated result to the mutant."""
+    if "MUTANT_UNDER_TEST" in os.environ:
+        for name, module in list(sys.modules.items()):
+            if name == "aselin" or name.startswith("aselin."):
+                for value in list(vars(module).values()):
+                    if callable(getattr(value, "cache_clear", None)):
+                        value.cache_clear()
