@@ -217,3 +217,20 @@ def test_gust_response_json_and_csv_hold_its_arrays(baseline):
     assert len(rows) == r.t.size
     np.testing.assert_allclose([float(x["beta_rad"]) for x in rows], r.beta, rtol=1e-8, atol=1e-15)
     np.testing.assert_allclose([float(x["w_gust_m_per_s"]) for x in rows], r.w_gust, rtol=1e-8, atol=1e-12)
+
+
+def test_freeplay_nonlinearity_is_the_unit_dead_zone_by_default():
+    """FreeplayNonlinearity(gap) is the dead zone of half-width gap/2 with unit stiffness beyond it:
+    its output is x - delta sign(x) outside the gap, its describing function N(A/delta); with no
+    gap it is the unit spring itself."""
+    from aselin.models.freeplay import FreeplayNonlinearity
+
+    gap = np.radians(0.4)
+    f = FreeplayNonlinearity(gap)
+    delta = gap / 2
+    assert f(3 * delta) == pytest.approx(2 * delta) and f(-3 * delta) == pytest.approx(-2 * delta)
+    assert f(0.5 * delta) == 0.0
+    # N(2) = 1 - (2/pi)(asin(1/2) + (1/2) sqrt(3/4)) by hand
+    assert f.describing_function(2 * delta) == pytest.approx(1 - (2 / np.pi) * (np.pi / 6 + np.sqrt(3) / 4), rel=1e-12)
+    assert FreeplayNonlinearity(0.0).describing_function(1.0) == 1.0
+    assert FreeplayNonlinearity(0.0, 3.0).describing_function(1.0) == 3.0

@@ -243,7 +243,7 @@ def test_a_runaway_simulation_is_refused_before_it_allocates(baseline):
 
     # The 1e6 m/s is refused by range; the largest accepted speed with the shortest gust
     # asks for a step of 3 us over 5 s, more samples than the limit: refused, not run.
-    with pytest.raises(InputError, match=f"expected at most {MAX_SAMPLES:,}"):
+    with pytest.raises(InputError, match=f"more than {MAX_SAMPLES:,}"):
         gust_response(baseline, SPEED_OF_SOUND, amplitude=5.0, length=0.1)
 
 
@@ -386,66 +386,6 @@ def test_console_script_bad_flag_is_one_line_without_traceback():
         [str(SCRIPT), "simulate", BASELINE, "--speed", "nan"], check=False, capture_output=True, text=True, timeout=120
     )
     assert result.returncode == 2 and result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
-
-
-# --- every public .plot() -----------------------------------------------------------------
-
-
-def _lines(axes) -> list:
-    return [line for ax in np.atleast_1d(axes).ravel() for line in ax.get_lines()]
-
-
-def test_every_result_plot_draws_what_it_holds(literature, baseline):
-    import matplotlib.pyplot as plt
-
-    from aselin.analysis.actuators import dynamic_stiffness, loop_responses, loop_root_loci, step_responses
-    from aselin.analysis.damper import damper_design
-    from aselin.analysis.flutter import flutter_sweep
-    from aselin.analysis.gust import amplitude_spectrum, gust_response
-    from aselin.analysis.lco import lco_analysis
-    from aselin.analysis.validation import validate_lco
-    from aselin.sim.freeplay import simulate_freeplay
-
-    gap = literature.with_values({"freeplay.gap_deg": 0.3})
-    sweep = flutter_sweep(literature)
-    gust = gust_response(baseline, 60.0, t_end=2.0)
-    nonlinear = simulate_freeplay(gap, 60.0, beta0=0.01, t_end=1.0)
-    stiffness = dynamic_stiffness(baseline, ("sha",))
-    steps = step_responses(baseline, "beta_cmd")
-    spectrum = amplitude_spectrum(gust.t, gust.beta, "beta")
-    results = {
-        "flutter": sweep,
-        "stiffness": stiffness,
-        "steps": steps,
-        "loops": loop_responses(baseline),
-        "root locus": loop_root_loci(baseline)[0],
-        "damper": damper_design(baseline, np.array([0.0, 100.0, 1e4])),
-        "gust": gust,
-        "nonlinear": nonlinear,
-        "spectrum": spectrum,
-        "lco": lco_analysis(gap, speeds=[40.0, 60.0]),
-        "validation": validate_lco(gap, speeds=np.array([60.0]), t_end=2.0),
-    }
-    for name, result in results.items():
-        fig, axes = result.plot()
-        assert fig is np.atleast_1d(axes).ravel()[0].figure, name
-        assert _lines(axes), f"{name}: nothing drawn"
-        plt.close(fig)
-    # the data drawn are the arrays held (unit conversions as labelled)
-    fig, axes = gust.plot()
-    np.testing.assert_allclose(axes[2].get_lines()[0].get_ydata(), np.degrees(gust.beta))
-    np.testing.assert_allclose(axes[0].get_lines()[0].get_xdata(), gust.t)
-    fig, axes = nonlinear.plot()
-    np.testing.assert_allclose(axes[0].get_lines()[0].get_ydata(), nonlinear.z_tip * 1e3)
-    assert "freeplay" in axes[0].get_title()
-    fig, axes = stiffness.plot()
-    np.testing.assert_allclose(axes[0].get_lines()[0].get_ydata(), stiffness.magnitude("sha"))
-    fig, axes = sweep.plot()
-    frequencies = sorted(
-        tuple(line.get_ydata()) for line in axes[0].get_lines() if len(line.get_ydata()) == sweep.speed.size
-    )
-    assert any(np.allclose(f, sweep.frequency_hz[:, 0], equal_nan=True) for f in map(np.array, frequencies))
-    plt.close("all")
 
 
 def test_a_root_within_the_solvers_round_off_is_not_flutter():

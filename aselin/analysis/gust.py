@@ -14,7 +14,7 @@ import numpy as np
 
 from aselin.analysis.flutter import neutral_band, spectral_radius
 from aselin.design import Design, DesignError, Gust, check_design
-from aselin.errors import FLIGHT_SPEED, POSITIVE_TIME, InputError, check_finite_response, check_samples
+from aselin.errors import FLIGHT_SPEED, MAX_SAMPLES, POSITIVE_TIME, InputError, check_finite_response, check_samples
 from aselin.models.ase import ase_lti
 
 if TYPE_CHECKING:
@@ -142,11 +142,17 @@ def gust_response(
     gust = Gust(amplitude=amplitude, length=length)  # checked like the design's [gust]
     amplitude, length = gust.amplitude, gust.length
     duration = length / speed
-    # With the default run length the speed sets it (the gust lasts L_g / V): name the speed.
-    key = "speed" if t_end is None else "t_end"
+    default_length = t_end is None
     t_end = max(5.0, 4 * duration) if t_end is None else POSITIVE_TIME.validate("t_end", t_end)
     dt = min(duration / 100, 2e-3) if dt is None else POSITIVE_TIME.validate("dt", dt)
-    check_samples(key, t_end, dt)
+    if default_length and t_end / dt > MAX_SAMPLES:  # the speed sets the run (the gust lasts L_g / V)
+        raise InputError(
+            "speed",
+            f"got {speed:g} m/s, at which the gust lasts L_g / V = {duration:.3g} s and the run (4 times that, "
+            f"every {dt:.3g} s) would be {t_end / dt:.3g} samples, more than {MAX_SAMPLES:,}: expected another "
+            "airspeed or gust length, or give a shorter t_end",
+        )
+    check_samples("t_end", t_end, dt)
     t = np.arange(0.0, t_end + 0.5 * dt, dt)
     w = one_minus_cosine(t, amplitude, duration)
     sys = ase_lti(design, speed, actuator)

@@ -298,6 +298,8 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
     if kind == "ema-failed":
         raise DesignError("hinge.actuator", "got 'ema-failed', expected 'spring', 'ema' or 'sha': no freeplay model")
     speed = AIRSPEED.validate("speed", speed)
+    if not isinstance(saturate, bool):
+        raise InputError("saturate", f"got {saturate!r}, expected true or false")
     beta0 = Bound(-SMALL_ANGLE, SMALL_ANGLE, unit="rad", why="the models are linear in beta: small angles").validate(
         "beta0", beta0
     )
