@@ -234,3 +234,15 @@ def test_freeplay_nonlinearity_is_the_unit_dead_zone_by_default():
     assert f.describing_function(2 * delta) == pytest.approx(1 - (2 / np.pi) * (np.pi / 6 + np.sqrt(3) / 4), rel=1e-12)
     assert FreeplayNonlinearity(0.0).describing_function(1.0) == 1.0
     assert FreeplayNonlinearity(0.0, 3.0).describing_function(1.0) == 3.0
+
+
+@pytest.mark.parametrize("gj", [1.0, 30.0, 2e6, 1e10])
+@pytest.mark.parametrize("hinge", [0.6, 0.8, 0.95])
+def test_reversal_speed_is_the_hand_solution_over_stiffness_and_hinge(literature, gj, hinge):
+    """From a very soft wing (reversal below 1 m/s, rho V^2 < 1) to a very stiff one."""
+    from aselin.analysis.static import reversal_speed
+
+    from .conftest import reversal_speed_by_hand
+
+    design = literature.with_values({"wing.GJ": gj, "control_surface.hinge": hinge})
+    assert reversal_speed(design) == pytest.approx(reversal_speed_by_hand(design), rel=1e-9)
