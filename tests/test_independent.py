@@ -246,3 +246,38 @@ def test_reversal_speed_is_the_hand_solution_over_stiffness_and_hinge(literature
 
     design = literature.with_values({"wing.GJ": gj, "control_surface.hinge": hinge})
     assert reversal_speed(design) == pytest.approx(reversal_speed_by_hand(design), rel=1e-9)
+
+
+def test_a_sweep_that_starts_past_an_instability_reports_it_at_its_first_speed(binary):
+    """The binary wing flutters at 82.85 m/s and diverges at sqrt(6 GJ/(rho c^2 s^2 e a_w)) =
+    173.57 m/s: swept from 100 m/s the flutter speed is 100 m/s (already unstable there) and the
+    divergence is still located; swept from 180 m/s both are 180 m/s."""
+    from aselin.analysis.flutter import flutter_sweep
+
+    from .conftest import binary_divergence_speed
+
+    analytic = binary_divergence_speed(binary)
+    mid = flutter_sweep(binary, np.linspace(100.0, 200.0, 101))
+    assert mid.unstable_at_v_min and mid.flutter_speed == 100.0
+    assert mid.divergence_speed == pytest.approx(analytic, rel=1e-8)
+    past = flutter_sweep(binary, np.linspace(180.0, 200.0, 21))
+    assert past.unstable_at_v_min and past.divergence_speed == 180.0
+    before = flutter_sweep(binary, np.linspace(0.0, 60.0, 61))
+    assert not before.unstable_at_v_min and before.flutter_speed is None and before.divergence_speed is None
+
+
+def test_a_sweep_is_titled_by_its_design_unless_told(binary):
+    from aselin.analysis.flutter import flutter_sweep
+
+    assert flutter_sweep(binary).title == binary.name == "binary"
+    assert flutter_sweep(binary, title="mine").title == "mine"
+
+
+@pytest.mark.parametrize("gain", [0.0, 1.0, -0.1, 1.5, float("nan")])
+def test_gain_amplitude_has_no_amplitude_outside_the_open_unit_interval(gain):
+    """N = 0 is every amplitude inside the gap and N = 1 none (an infinite one): no A/delta to give."""
+    from aselin.errors import InputError
+    from aselin.models.freeplay import gain_amplitude
+
+    with pytest.raises(InputError):
+        gain_amplitude(gain)
