@@ -114,6 +114,9 @@ def _remove_stale(folder: Path) -> None:
         if candidate.suffix not in {".tmp", ".old"} or not candidate.is_dir() or candidate.is_symlink():
             continue
         marker = candidate / REPORT_MARKER
+        if not marker.exists() and next(candidate.iterdir(), None) is None:
+            candidate.rmdir()  # killed between creating it and marking it: empty, nothing to lose
+            continue
         try:
             text = marker.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError):
@@ -136,17 +139,22 @@ def write_report_dir(
     try:
         folder.parent.mkdir(parents=True, exist_ok=True)
         _remove_stale(folder)
-        work = Path(tempfile.mkdtemp(prefix=_temporary_prefix(folder), suffix=".tmp", dir=folder.parent))
     except OSError as err:
         raise InputError(key, f"cannot write in {folder.parent} ({err.strerror or err})") from None
-    try:
+    work: Path | None = None
+    try:  # from the temporary folder's creation on, any way out removes it
+        try:
+            work = Path(tempfile.mkdtemp(prefix=_temporary_prefix(folder), suffix=".tmp", dir=folder.parent))
+        except OSError as err:
+            raise InputError(key, f"cannot write in {folder.parent} ({err.strerror or err})") from None
         (work / REPORT_MARKER).write_text(f"{_WRITING}{os.getpid()}\n", encoding="utf-8")
         fill(work)
         (work / REPORT_MARKER).write_text(_MARKER_TEXT, encoding="utf-8")
         os.chmod(work, 0o755)
         _replace_dir(work, folder)
     except BaseException:
-        shutil.rmtree(work, ignore_errors=True)
+        if work is not None:
+            shutil.rmtree(work, ignore_errors=True)
         raise
     return folder
 
