@@ -7,10 +7,11 @@ The message names the key, flag or argument, the value and what was expected. Th
 turns it into exit status 2 and that one line; anything else that escapes is a bug and keeps
 its traceback.
 
-Bounds are stated once, here, as :class:`Bound` objects: the design-file fields, the flags and
-the library arguments all check against the same ones. Physically absurd but finite values are
-rejected like negative ones; sizes that cost memory or time (sweep points, simulation samples,
-file sizes) have an upper limit checked before anything is allocated.
+Each bound is a :class:`Bound` stated once: the ones several entry points share (airspeeds,
+sizes, times) here, each design key's with its field in :mod:`aselin.design`; the flags that
+set a design key reuse that key's check. Physically absurd but finite values are rejected like
+negative ones; sizes that cost memory or time (sweep points, simulation samples, file sizes)
+have an upper limit checked before anything is allocated.
 """
 
 from __future__ import annotations
@@ -22,14 +23,20 @@ import numpy as np
 
 __all__ = [
     "AIRSPEED",
+    "FLIGHT_SPEED",
     "MAX_DESIGN_BYTES",
     "MAX_SAMPLES",
     "MAX_SPEEDS",
     "MAX_SWEEP_POINTS",
+    "POSITIVE_TIME",
+    "SPEED_OF_SOUND",
     "Bound",
     "InputError",
+    "check_finite_response",
     "check_samples",
     "check_speeds",
+    "is_finite_number",
+    "one_of",
 ]
 
 
