@@ -281,3 +281,12 @@ def test_gain_amplitude_has_no_amplitude_outside_the_open_unit_interval(gain):
 
     with pytest.raises(InputError):
         gain_amplitude(gain)
+
+
+@pytest.mark.parametrize("gap", [-0.01, float("nan"), float("inf")])
+def test_freeplay_nonlinearity_refuses_a_gap_that_is_not_one(gap):
+    from aselin.errors import InputError
+    from aselin.models.freeplay import FreeplayNonlinearity
+
+    with pytest.raises(InputError):
+        FreeplayNonlinearity(gap)
