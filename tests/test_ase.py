@@ -75,7 +75,7 @@ def test_flutter_speeds_by_hinge(baseline):
     """The comparison the report and the closing note give (regressions of checked models):
     the EMA lowers the flutter speed against the spring it replaces, the SHA much less."""
     v = {a: flutter_sweep(baseline, actuator=a) for a in ("spring", "ema", "sha")}
-    assert v["spring"].flutter_speed == pytest.approx(82.22, abs=0.01)  # REGRESSION (README table)
+    assert v["spring"].flutter_speed == pytest.approx(82.22, abs=0.01)  # REGRESSION (docs/reference.md table)
     assert v["ema"].flutter_speed == pytest.approx(77.53, abs=0.05)  # REGRESSION
     assert v["sha"].flutter_speed == pytest.approx(81.16, abs=0.05)  # REGRESSION
     assert v["ema"].flutter_speed < v["sha"].flutter_speed < v["spring"].flutter_speed

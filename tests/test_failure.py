@@ -128,7 +128,7 @@ def test_damper_cli_json_contract(capsys):
     assert len(out["curve"]["damper"]) == len(out["curve"]["flutter_speed"]) == 42
     assert out["curve"]["damper"][0] == 0.0
     assert out["required_speed"] == pytest.approx(1.15 * 65.0)
-    assert out["min_damper"] == pytest.approx(561.3, rel=1e-3)  # README, failure table
+    assert out["min_damper"] == pytest.approx(561.3, rel=1e-3)  # REGRESSION: docs/reference.md, failure table
 
 
 @pytest.mark.parametrize(

@@ -164,7 +164,7 @@ def test_a_vanishing_gap_gives_the_linear_gust_response(baseline):
 
 @pytest.mark.parametrize(("actuator", "speed"), [("spring", 58.0), ("ema", 56.0), ("sha", 53.0)])
 def test_df_and_simulation_agree_on_a_reference_case(baseline, actuator, speed):
-    """The documented accuracy (README): at mid-range speeds the DF amplitude is within 12 % and
+    """The documented accuracy (docs/reference.md): at mid-range speeds the DF amplitude is within 12 % and
     its frequency within 12 % of the simulated settled cycle, for every hinge."""
     design = baseline.with_values({"freeplay.gap_deg": 0.3})
     delta = design.freeplay.half_gap
@@ -203,7 +203,7 @@ def test_sha_lco_cli(capsys):
     assert main([*args, "--speeds", "53", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert [p["stable"] for p in out["points"]] == [False, True]
-    assert out["linear_flutter_speed"] == pytest.approx(81.16, abs=0.01)  # REGRESSION: README, ASE flutter table
+    assert out["linear_flutter_speed"] == pytest.approx(81.16, abs=0.01)  # REGRESSION (docs/reference.md)
 
 
 def test_simulate_nonlinear_cli(capsys):

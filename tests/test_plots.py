@@ -1,5 +1,5 @@
 """Plots: the colour conventions of the report (an actuator, a physical mode and a case each keep
-their colour in every figure, README "The report"), and every result's .plot() drawing its data."""
+their colour in every figure, docs/reference.md "The report"), and every result's .plot() drawing its data."""
 
 from __future__ import annotations
 
