@@ -447,20 +447,25 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_INPUT_ERROR, f"{self.prog}: {message} (see {self.prog} --help)\n")
 
 
-def _number(bound: Bound) -> Callable[[str], float]:
-    """An argparse type: a finite number within ``bound``."""
+def _float_flag(check: Callable[[float], str | None], suffix: str = "") -> Callable[[str], float]:
+    """An argparse type: a finite number that ``check`` accepts (``suffix`` follows its message)."""
 
     def parse(text: str) -> float:
         try:
             value = float(text)
         except ValueError:
             value = None
-        expected = bound.check(value)
+        expected = "a finite number" if value is None else check(value)
         if expected is not None:
-            raise argparse.ArgumentTypeError(f"got {text!r}, expected {expected}")
+            raise argparse.ArgumentTypeError(f"got {text!r}, expected {expected}{suffix}")
         return value
 
     return parse
+
+
+def _number(bound: Bound) -> Callable[[str], float]:
+    """An argparse type: a finite number within ``bound``."""
+    return _float_flag(bound.check)
 
 
 def _count(low: int, high: int) -> Callable[[str], int]:
@@ -480,21 +485,8 @@ def _count(low: int, high: int) -> Callable[[str], int]:
 
 def _design_field(section: str, name: str) -> Callable[[str], float]:
     """An argparse type checked like the design key ``section.name`` (same range, same unit)."""
-    cls = SECTIONS[section][0]
-    spec = next(f for f in dataclasses.fields(cls) if f.name == name)
-    check, unit = spec.metadata["check"], spec.metadata["unit"]
-
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            value = None
-        expected = "a finite number" if value is None else check(value)
-        if expected is not None:
-            raise argparse.ArgumentTypeError(f"got {text!r}, expected {expected} [{unit}] (as {section}.{name})")
-        return value
-
-    return parse
+    spec = next(f for f in dataclasses.fields(SECTIONS[section][0]) if f.name == name)
+    return _float_flag(spec.metadata["check"], f" [{spec.metadata['unit']}] (as {section}.{name})")
 
 
 def _speeds(text: str) -> np.ndarray:

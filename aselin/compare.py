@@ -23,7 +23,7 @@ from aselin.analysis.actuators import StiffnessResult, dynamic_stiffness
 from aselin.analysis.flutter import flutter_sweep
 from aselin.analysis.lco import lco_analysis
 from aselin.design import Design
-from aselin.outputs import check_report_dir, write_report_dir
+from aselin.outputs import write_report_dir
 from aselin.plots.actuators import plot_stiffness
 from aselin.plots.flutter import plot_actuator_comparison
 from aselin.plots.lco import plot_lco
@@ -199,6 +199,5 @@ def write_comparison(a: Design, b: Design, out: Path, progress: Callable[[str], 
         sources = (str(a.source or a.name), str(b.source or b.name))
         (work / "index.html").write_text(_page(names, sources, section, rows), encoding="utf-8")
 
-    check_report_dir(out, [a.source, b.source])
     progress(f"aselin report --compare -> {Path(out).resolve()}")
     return write_report_dir(out, fill, [a.source, b.source])

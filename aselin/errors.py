@@ -150,9 +150,9 @@ MAX_SAMPLES = 1_000_000  # samples of one time simulation (a state vector each)
 MAX_DESIGN_BYTES = 1 << 20  # a design file is a few kB of TOML
 
 
-def check_samples(key: str, t_end: float, dt: float) -> int:
-    """The number of samples of a simulation to ``t_end`` every ``dt`` [s], checked against
-    :data:`MAX_SAMPLES` before anything is allocated."""
+def check_samples(key: str, t_end: float, dt: float) -> None:
+    """A simulation to ``t_end`` every ``dt`` [s] has at least one step and at most
+    :data:`MAX_SAMPLES` samples: checked before anything is allocated."""
     samples = t_end / dt
     if not samples >= 1:
         raise InputError(
@@ -164,7 +164,6 @@ def check_samples(key: str, t_end: float, dt: float) -> int:
             f"got t_end = {t_end:g} s sampled every {dt:.3g} s, {samples:.3g} samples, expected at most "
             f"{MAX_SAMPLES:,} (shorten the run or sample it more coarsely)",
         )
-    return math.floor(samples + 0.5) + 1
 
 
 def check_finite_response(values: np.ndarray, speed: float, t_end: float) -> None:

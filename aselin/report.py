@@ -34,7 +34,7 @@ from aselin.analysis.gust import amplitude_spectrum, gust_response
 from aselin.analysis.loops import LoopDesign, design_loops
 from aselin.analysis.validation import GustOnset, flutter_branch_onset, gust_onsets, validate_lco
 from aselin.design import Design
-from aselin.outputs import check_report_dir, write_report_dir
+from aselin.outputs import write_report_dir
 from aselin.plots.actuators import plot_loop_bode, plot_stiffness
 from aselin.plots.actuators import plot_root_locus as plot_root_locus_of
 from aselin.plots.damper import failure_label, plot_damper
@@ -1106,6 +1106,5 @@ def write_report(design: Design, out: Path, progress: Callable[[str], None] = la
     ``out`` is checked before anything is computed and replaced atomically
     (:func:`aselin.outputs.write_report_dir`): a directory that is neither new, empty nor an
     earlier aselin report is refused with :class:`aselin.errors.InputError`."""
-    check_report_dir(out, [design.source])
     progress(f"aselin report: {design.source or design.name} -> {Path(out).resolve()}")
     return write_report_dir(out, lambda work: _render(design, work, progress), [design.source])

@@ -514,21 +514,15 @@ def test_a_refused_report_creates_no_folder(tmp_path, capsys):
     assert code == 2 and list(tmp_path.iterdir()) == []
 
 
-def test_compare_folders_are_never_the_reports_own_names():
+def test_compare_folders_are_never_the_reports_own_names(binary):
     from aselin.compare import _folders
 
     def named(name: str):
-        return dataclasses.replace(load_design_once(), name=name)
+        return dataclasses.replace(binary, name=name)
 
     assert _folders(named(".."), named("b")) == ("A_..", "B_b")
     assert _folders(named("index.html"), named("b")) == ("A_index.html", "B_b")
     assert _folders(named("a"), named("b")) == ("a", "b")
-
-
-def load_design_once():
-    from aselin import load_design
-
-    return load_design(BINARY)
 
 
 def test_lco_speeds_are_analysed_in_order_and_once(capsys):

@@ -53,6 +53,12 @@ def spectral_radius(lam: np.ndarray) -> np.ndarray:
     return np.abs(lam).max(axis=-1)
 
 
+def linearly_unstable(a: np.ndarray) -> bool:
+    """The state matrix has a root on or right of the imaginary axis (to round-off)."""
+    lam = np.linalg.eigvals(a)
+    return bool(np.any(lam.real > -neutral_band(lam, spectral_radius(lam))))
+
+
 @dataclass(frozen=True)
 class Crossing:
     """A tracked mode's damping changing sign."""

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import control
 import numpy as np
 
-from aselin.analysis.flutter import neutral_band, spectral_radius
+from aselin.analysis.flutter import linearly_unstable
 from aselin.design import Design, DesignError, Gust, check_design
 from aselin.errors import FLIGHT_SPEED, MAX_SAMPLES, POSITIVE_TIME, InputError, check_finite_response, check_samples
 from aselin.models.ase import ase_lti
@@ -156,8 +156,7 @@ def gust_response(
     t = np.arange(0.0, t_end + 0.5 * dt, dt)
     w = one_minus_cosine(t, amplitude, duration)
     sys = ase_lti(design, speed, actuator)
-    lam = np.linalg.eigvals(sys.A)
-    unstable = bool(np.any(lam.real > -neutral_band(lam, spectral_radius(lam))))
+    unstable = linearly_unstable(sys.A)
     u = np.vstack([np.zeros_like(t), w])  # beta_cmd, w_gust
     response = control.forced_response(sys, t, u)
     y = np.asarray(response.outputs)

@@ -27,7 +27,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike
 
-from aselin.analysis.flutter import flutter_sweep, neutral_band, spectral_radius
+from aselin.analysis.flutter import flutter_sweep, linearly_unstable
 from aselin.design import Design, DesignError, check_design
 from aselin.errors import check_speeds
 from aselin.models.ase import ase_airspeed_model
@@ -238,12 +238,6 @@ def default_speeds(design: Design, linear_flutter: float | None, n: int = 60) ->
     """From the sweep's lowest speed (at least 1 m/s) to 1.1 times the linear flutter speed."""
     top = design.sweep.v_max if linear_flutter is None else min(1.1 * linear_flutter, design.sweep.v_max)
     return np.linspace(max(design.sweep.v_min, 1.0), top, n)
-
-
-def linearly_unstable(a: np.ndarray) -> bool:
-    """The state matrix has a root on or right of the imaginary axis (to round-off)."""
-    lam = np.linalg.eigvals(a)
-    return bool(np.any(lam.real > -neutral_band(lam, spectral_radius(lam))))
 
 
 def lco_analysis(design: Design, *, actuator: str | None = None, speeds: ArrayLike | None = None) -> LcoResult:

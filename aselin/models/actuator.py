@@ -18,7 +18,7 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from aselin.design import check_design
+from aselin.design import DesignError, check_design
 from aselin.errors import InputError
 
 __all__ = ["actuator_lti", "attach_inertia", "close_output_node", "static_gain"]
@@ -131,7 +131,6 @@ def actuator_lti(design, kind: str, *, rigid: bool = False) -> control.StateSpac
     """
     check_design(design)
     from aselin.analysis.loops import ema_gains
-    from aselin.design import DesignError
     from aselin.models.ema import ema_drive, rigid_variant
     from aselin.models.sha import piston_inertia, sha_drive
 
