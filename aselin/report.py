@@ -762,7 +762,7 @@ def _freeplay_section(design: Design, out: Path, progress: Callable[[str], None]
                 dt=1e-3,
             )
             late = r.t >= 8.0  # 32 whole periods after the transient
-            spectra.append(amplitude_spectrum(r.t[late], r.beta[late], f"command amplitude {ratio:g} δ"))
+            spectra.append(amplitude_spectrum(r.t[late], r.beta[late], f"command amplitude {ratio:g} δ", unit="rad"))
         section.add_figure(
             plot_beta_spectra(
                 spectra,
@@ -892,7 +892,10 @@ def _freeplay_speeds_figures(design: Design, section: _Section, out: Path, linea
         f"Settled cycles (as aselin simulate --nonlinear extracts them): {cycles}.",
     )
     late = [r.t > r.t[-1] - FREEPLAY_SPECTRUM_WINDOW for r in responses]
-    spectra = [amplitude_spectrum(r.t[m], r.beta[m], lbl) for r, m, lbl in zip(responses, late, labels, strict=True)]
+    spectra = [
+        amplitude_spectrum(r.t[m], r.beta[m], lbl, unit="rad")
+        for r, m, lbl in zip(responses, late, labels, strict=True)
+    ]
     section.add_figure(
         plot_beta_spectra(spectra, title=f"Spectrum of the control rotation, {gap:g}° of freeplay, several speeds")[0],
         out,
@@ -1020,7 +1023,8 @@ def _failure_section(design: Design, out: Path, progress: Callable[[str], None])
         )
         late = [(r.t >= 2.0) for r in responses[1]]
         spectra = [
-            amplitude_spectrum(r.t[m], r.beta[m], label) for r, m, label in zip(responses[1], late, labels, strict=True)
+            amplitude_spectrum(r.t[m], r.beta[m], label, unit="rad")
+            for r, m, label in zip(responses[1], late, labels, strict=True)
         ]
         section.add_figure(
             plot_beta_spectra(spectra, title=f"Control rotation at {required:.2f} m/s, failed EMA")[0],

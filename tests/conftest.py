@@ -62,12 +62,18 @@ def reversal_speed_by_hand(design) -> float:
     return math.sqrt(v2)
 
 
+_CACHES_CLEARED_FOR: set[tuple[int, str]] = set()  # (worker pid, mutant)
+
+
 @pytest.fixture(autouse=True)
 def _fresh_caches_under_mutation():
     """Under mutation testing (mutmut sets MUTANT_UNDER_TEST in its forked workers) every memoised
-    result (the loop design, the NLP, the bialternate map) is dropped before each test: a cache
-    warmed before the fork would hand the unmutated result to the mutant."""
-    if "MUTANT_UNDER_TEST" in os.environ:
+    result (the loop design, the NLP, the bialternate map) is dropped once per worker and mutant,
+    before its first test: a cache warmed before the fork would hand the unmutated result to
+    the mutant, while what the mutant's own tests memoise is the mutant's."""
+    mutant = os.environ.get("MUTANT_UNDER_TEST")
+    if mutant and (os.getpid(), mutant) not in _CACHES_CLEARED_FOR:
+        _CACHES_CLEARED_FOR.add((os.getpid(), mutant))
         for name, module in list(sys.modules.items()):
             if name == "aselin" or name.startswith("aselin."):
                 for value in list(vars(module).values()):

@@ -2,13 +2,19 @@
 
 from __future__ import annotations
 
+import dataclasses
+
+import control
 import numpy as np
 import pytest
 
 from aselin import DesignError
 from aselin.analysis.actuators import dynamic_stiffness, loaded_actuator, step_responses, stiffness_of
 from aselin.analysis.loops import design_loops
-from aselin.models.actuator import actuator_lti
+from aselin.errors import InputError
+from aselin.models.actuator import NODE_INPUTS, actuator_lti, close_output_node, static_gain
+from aselin.models.ase import ase_lti
+from aselin.models.ema import ema_drive, ema_mechanics, rigid_variant
 from aselin.models.sha import oil_column_stiffness
 
 F = np.logspace(-3, 3.5, 300)  # [Hz]
@@ -198,3 +204,82 @@ def test_sha_freeplay_stiffness_limits(baseline):
     inertia = piston_inertia(sha) * (2 * np.pi * f[-1]) ** 2
     expected = float(deadzone_gain(2.0)) * oil_column_stiffness(sha)
     assert (r.curve("sha, A/δ = 2")[-1].real + inertia) / expected == pytest.approx(1.0, rel=5e-3)
+
+
+def _bode(sys, column: int, f: np.ndarray) -> np.ndarray:
+    return np.asarray(control.frequency_response(sys[0, column], 2 * np.pi * f).complex).ravel()
+
+
+def test_massless_output_node_is_the_limit_of_a_light_one(baseline):
+    """The stand-alone EMA closes its output node algebraically (no inertia). A second method:
+    the same drive on a node of 1e-9 kg m^2, whose inertial torque J w^2 is 1e-8 of the drive's
+    stiffness up to 100 Hz, answers both the command and the external torque alike."""
+    drive = ema_drive(baseline.ema, design_loops(baseline).gains)
+    massless, light = close_output_node(drive, 0.0, "ema"), close_output_node(drive, 1e-9, "ema")
+    f = np.logspace(-2, 2, 9)
+    for column in (0, 1):  # beta_cmd, T_ext
+        np.testing.assert_allclose(_bode(massless, column, f), _bode(light, column, f), rtol=1e-6)
+
+
+def test_massless_output_node_with_a_command_feedthrough():
+    """A drive whose torque answers the command at once, T_act = x + k (beta_cmd - beta_act) -
+    c beta_act_dot, with a lagged state x' = -a x + g beta_act_dot: every term of the algebraic
+    node (the EMA has no command feedthrough) against the light node; and with g = 0 (x stays
+    at rest) the first-order lag by hand, beta = (k beta_cmd + T_ext) / (c s + k)."""
+    k, c, a = 2e4, 50.0, 30.0
+    f = np.logspace(-1, 2, 7)
+    s = 2j * np.pi * f
+    for g in (0.0, 400.0):
+        drive = control.ss(
+            [[-a]], [[0.0, 0.0, g]], [[1.0]], [[k, -k, -c]], inputs=["beta_cmd", *NODE_INPUTS], outputs=["T_act"]
+        )
+        massless, light = close_output_node(drive, 0.0, "lag"), close_output_node(drive, 1e-9, "lag")
+        for column in (0, 1):
+            np.testing.assert_allclose(_bode(massless, column, f), _bode(light, column, f), rtol=1e-6)
+        if g == 0.0:
+            np.testing.assert_allclose(_bode(massless, 0, f), k / (c * s + k), rtol=1e-9)
+            np.testing.assert_allclose(_bode(massless, 1, f), 1 / (c * s + k), rtol=1e-9)
+
+
+@pytest.mark.parametrize("d_vel", [0.0, 0.5])
+def test_a_massless_output_node_needs_damping_across_the_drive(d_vel):
+    """With dT_act/dbeta_act_dot >= 0 the node's rate has no solution (or a growing one)."""
+    drive = static_gain([[0.0, -1e4, d_vel]], ["beta_cmd", *NODE_INPUTS], ["T_act"], "bare")
+    with pytest.raises(InputError, match="needs damping across the drive train"):
+        close_output_node(drive, 0.0, "bare")
+
+
+def test_rigid_variant_keeps_the_drive_train_damping_ratio(baseline):
+    """1e4 times the stiffness and 100 times the damping: the locked-output drive-train mode
+    (ideal current loop, no current, the rotor's viscous loss left out as it is not scaled)
+    is 100 times faster with the same damping ratio."""
+    ema = dataclasses.replace(baseline.ema, current_loop="ideal", current_bandwidth_hz=None, viscous_loss=0.0)
+    flexible, rigid = (
+        next(lam for lam in np.linalg.eigvals(ema_mechanics(e).A) if lam.imag > 0) for e in (ema, rigid_variant(ema))
+    )
+    assert abs(rigid) == pytest.approx(100 * abs(flexible), rel=1e-9)
+    assert -rigid.real / abs(rigid) == pytest.approx(-flexible.real / abs(flexible), rel=1e-9)
+
+
+def test_models_name_their_states_and_outputs(baseline):
+    """The state and output names are part of the model's interface (``ase_lti``,
+    ``actuator_lti``, the simulator's ``state_labels``); the SHA's ``x_v`` output is its spool."""
+    wing = ["wing_q_b", "wing_q_t", "wing_q_beta", "wing_q_b_dot", "wing_q_t_dot", "wing_q_beta_dot"]
+    ema = ["ema_mechanics_theta_m", "ema_mechanics_omega_m", "ema_mechanics_i", "speed_pi_speed_integral"]
+    sha = ["sha_x_v", "sha_x_v_dot", "sha_y_oil"]
+    assert actuator_lti(baseline, "ema").state_labels == [*ema, "beta_act"]
+    assert actuator_lti(baseline, "sha").state_labels == [*sha, "output_node_beta_act", "output_node_beta_act_dot"]
+    signals = ["z_tip", "theta_tip", "beta", "T_hinge"]
+    for kind, states, outputs in (
+        ("spring", [], []),
+        ("ema", [f"ema_{s}" for s in ema], ["omega_m", "i", "i_cmd"]),
+        ("sha", sha, ["x_v"]),
+        ("ema-failed", [], []),
+    ):
+        sys = ase_lti(baseline, 40.0, kind)
+        assert sys.state_labels == [*wing, *states], kind
+        assert sys.output_labels == [*signals, *outputs], kind
+    sys = ase_lti(baseline, 40.0, "sha")
+    np.testing.assert_array_equal(
+        sys.C[sys.output_labels.index("x_v")], np.eye(sys.nstates)[sys.state_labels.index("sha_x_v")]
+    )

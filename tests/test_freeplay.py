@@ -162,18 +162,70 @@ def test_a_vanishing_gap_gives_the_linear_gust_response(baseline):
         np.testing.assert_allclose(getattr(nonlinear, name), reference, atol=1e-5 * np.abs(reference).max())
 
 
+def _third_harmonic_ratio(amplitude_ratio: float) -> float:
+    """|b3 / b1| of the freeplay torque deadzone(A sin t) by quadrature: the harmonic the
+    describing function leaves out, against the one it keeps (independent of its formula)."""
+    t = np.linspace(0.0, 2 * np.pi, 20001)[:-1]
+    y = deadzone(amplitude_ratio * np.sin(t), 1.0)
+    return abs(np.mean(y * np.sin(3 * t)) / np.mean(y * np.sin(t)))
+
+
+def _fundamental(t: np.ndarray, x: np.ndarray, frequency_hz: float) -> float:
+    """Amplitude of the harmonic of ``x`` at ``frequency_hz`` by least squares (with a mean)."""
+    w = 2 * np.pi * frequency_hz * t
+    basis = np.column_stack([np.sin(w), np.cos(w), np.ones_like(t)])
+    c = np.linalg.lstsq(basis, x, rcond=None)[0]
+    return float(np.hypot(c[0], c[1]))
+
+
 @pytest.mark.parametrize(("actuator", "speed"), [("spring", 58.0), ("ema", 56.0), ("sha", 53.0)])
-def test_df_and_simulation_agree_on_a_reference_case(baseline, actuator, speed):
-    """The documented accuracy (docs/reference.md): at mid-range speeds the DF amplitude is within 12 % and
-    its frequency within 12 % of the simulated settled cycle, for every hinge."""
+def test_df_excursion_past_the_gap_at_small_amplitudes(baseline, actuator, speed):
+    """Mid-range speeds, A/delta of 1.1 to 1.2: the DF's excursion past the gap, A/delta - 1,
+    within a factor 3 of the simulated one (measured: 0.36 to 0.48 of it, docs/reference.md).
+
+    The tolerance is the method's, not slack: at these amplitudes the freeplay torque's third
+    harmonic is 75 % or more of the fundamental the single-harmonic balance keeps (asserted
+    below), so the DF is an order-of-magnitude estimate of the excursion, though its amplitude
+    A/delta is within 12 %. The test fails for a wrong gap (delta for 2 delta halves or doubles
+    the excess) or a cycle that the simulation does not find."""
     design = baseline.with_values({"freeplay.gap_deg": 0.3})
     delta = design.freeplay.half_gap
     df = [p for p in lco_analysis(design, actuator=actuator, speeds=[speed]).points if p.stable]
     assert len(df) == 1
     cycles = [simulate_freeplay(design, speed, actuator=actuator, beta0=r * delta, t_end=30.0).lco for r in (2, 16)]
     sim = max((c for c in cycles if c.settled), key=lambda c: c.amplitude_ratio)
+    assert _third_harmonic_ratio(df[0].amplitude_ratio) > 0.75
+    assert 1 / 3 < (df[0].amplitude_ratio - 1) / (sim.amplitude_ratio - 1) < 3
     assert df[0].amplitude_ratio == pytest.approx(sim.amplitude_ratio, rel=0.12)
     assert df[0].frequency_hz == pytest.approx(sim.frequency_hz, rel=0.12)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("actuator", ["sha", "spring"])
+def test_df_excursion_past_the_gap_near_flutter(baseline, actuator):
+    """At 0.985 V_f the cycle is large (A/delta about 1.9) and the DF's excursion past the gap
+    agrees with the simulation's within the third harmonic the DF leaves out, |b3/b1| = 0.38
+    at that amplitude: the DF's error is of the order of what it neglects. Measured: SHA -5 %,
+    spring +27 % on A/delta - 1.
+
+    The simulated amplitude is that of the fundamental of Delta (what the DF's A is), over the
+    last 20 s of 100 s started just outside the DF cycle; the half peak-to-peak amplitude is
+    larger (2.2 and 2.7 delta), as the surface rattles in the gap at the peaks."""
+    design = baseline.with_values({"freeplay.gap_deg": 0.3})
+    delta = design.freeplay.half_gap
+    vf = lco_analysis(design, actuator=actuator, speeds=[40.0]).linear_flutter_speed
+    speed = 0.985 * vf
+    df = max(
+        (p for p in lco_analysis(design, actuator=actuator, speeds=[speed]).points if p.stable),
+        key=lambda p: p.amplitude_ratio,
+    )
+    r = simulate_freeplay(design, speed, actuator=actuator, beta0=1.2 * df.amplitude_ratio * delta, t_end=100.0)
+    late = r.t > 80.0
+    sim = _fundamental(r.t[late], r.relative[late], r.lco.frequency_hz) / delta
+    assert r.lco.frequency_hz == pytest.approx(df.frequency_hz, rel=0.02)
+    tolerance = _third_harmonic_ratio(df.amplitude_ratio)
+    assert 0.3 < tolerance < 0.45
+    assert (df.amplitude_ratio - 1) / (sim - 1) == pytest.approx(1.0, abs=tolerance)
 
 
 def test_lco_cli_json_contract(capsys):
@@ -248,7 +300,7 @@ def test_sine_command_through_freeplay_makes_odd_harmonics(baseline):
         late = r.t >= 8.0
         from aselin.analysis.gust import amplitude_spectrum
 
-        s = amplitude_spectrum(r.t[late], r.beta[late])
+        s = amplitude_spectrum(r.t[late], r.beta[late], unit="rad")
         at = [s.amplitude[np.argmin(np.abs(s.frequency_hz - f))] for f in (2.0, 6.0)]
         return at[1] / at[0]
 

@@ -155,14 +155,26 @@ def test_designed_ema_does_not_lag_above_its_passivity_frequency(baseline):
 # --- the sweep's fast path is the interconnected model, both ways -----------------------------
 
 
-@pytest.mark.parametrize("actuator", ["spring", "ema", "sha", "ema-failed"])
+FAILURES = {  # the failed EMA's three drive forms
+    "declutched": {"failure.mode": "declutched"},
+    "motor-off": {"failure.mode": "motor-off", "failure.short_circuit": False},
+    "motor-off, shorted": {"failure.mode": "motor-off", "failure.short_circuit": True},
+}
+
+
+@pytest.mark.parametrize("actuator", ["spring", "ema", "sha", *FAILURES])
 @pytest.mark.parametrize("speed", [0.0, 45.0, 90.0])
 def test_fast_path_is_the_interconnected_model_state_by_state(baseline, actuator, speed):
     """With the states matched by name, A, B, C, D of the block algebra equal those of
     control.interconnect; and the poles pair one to one (an assignment, not a nearest match
     that could use one pole twice)."""
-    sys = ase_lti(baseline, speed, actuator)
-    model = ase_airspeed_model(baseline, actuator)
+    design = baseline.with_values(FAILURES.get(actuator, {}))
+    actuator = "ema-failed" if actuator in FAILURES else actuator
+    sys = ase_lti(design, speed, actuator)
+    model = ase_airspeed_model(design, actuator)
+    if actuator == "ema-failed":  # no loop is left: the surface command acts on nothing
+        command = sys.input_labels.index("beta_cmd")
+        assert not sys.B[:, command].any() and not sys.D[:, command].any()
     order = [sys.state_labels.index(name) for name in model.states]
     assert sorted(order) == list(range(sys.nstates))
     a_ss = sys.A[np.ix_(order, order)]

@@ -85,7 +85,7 @@ def test_every_result_plot_draws_what_it_holds(literature, baseline):
     nonlinear = simulate_freeplay(gap, 60.0, beta0=0.01, t_end=1.0)
     stiffness = dynamic_stiffness(baseline, ("sha",))
     steps = step_responses(baseline, "beta_cmd")
-    spectrum = amplitude_spectrum(gust.t, gust.beta, "beta")
+    spectrum = amplitude_spectrum(gust.t, gust.beta, "beta", unit="rad")
     results = {
         "flutter": sweep,
         "stiffness": stiffness,
@@ -119,3 +119,61 @@ def test_every_result_plot_draws_what_it_holds(literature, baseline):
     )
     assert any(np.allclose(f, sweep.frequency_hz[:, 0], equal_nan=True) for f in map(np.array, frequencies))
     plt.close("all")
+    _check_actuator_plots(results["steps"], results["loops"], results["root locus"])
+    _check_analysis_plots(results["damper"], results["lco"], results["validation"], spectrum)
+    plt.close("all")
+
+
+def _drawn(ax, x, y) -> bool:
+    """One line of ``ax`` draws exactly (x, y)."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    for line in ax.get_lines():
+        lx, ly = np.asarray(line.get_xdata(), dtype=float), np.asarray(line.get_ydata(), dtype=float)
+        if lx.shape == x.shape and np.allclose(lx, x, rtol=1e-12) and np.allclose(ly, y, rtol=1e-12):
+            return True
+    return False
+
+
+def _check_actuator_plots(steps, loops, locus):
+    _, ax = steps.plot()
+    assert _drawn(ax, steps.t, steps.beta[0])  # a command step: rad per rad, as held
+    _, axes = loops.plot()
+    f = loops.frequency_hz
+    for column, (open_, closed) in enumerate(
+        [(loops.speed_open, loops.speed_closed), (loops.position_open, loops.position_closed)]
+    ):
+        assert _drawn(axes[0, column], f, 20 * np.log10(np.abs(open_)))  # [dB]
+        assert _drawn(axes[0, column], f, 20 * np.log10(np.abs(closed)))
+        assert _drawn(axes[1, column], f, np.degrees(np.unwrap(np.angle(closed))))
+    _, ax = locus.plot()
+    drawn = ax.collections[0].get_offsets()
+    positive = np.broadcast_to(locus.gains[:, None], locus.loci.shape) > 0
+    np.testing.assert_allclose(drawn[:, 0], locus.loci.real[positive])
+    np.testing.assert_allclose(drawn[:, 1], locus.loci.imag[positive])
+    assert _drawn(ax, locus.design_poles.real, locus.design_poles.imag)
+    assert _drawn(ax, locus.open_poles.real, locus.open_poles.imag)
+
+
+def _check_analysis_plots(damper, lco, validation, spectrum):
+    _, axes = damper.plot()
+    d = np.concatenate([damper.dampers, damper.detail_dampers])
+    v = np.concatenate([damper.flutter_speeds, damper.detail_speeds])
+    order = np.argsort(d, kind="stable")
+    for ax in axes:  # no flutter in the sweep is drawn at the sweep's top speed
+        assert _drawn(ax, d[order], np.minimum(v[order], damper.v_max))
+    _, ax = lco.plot()
+    for branch in lco.branches:
+        pts = [lco.points[i] for i in branch]
+        assert _drawn(ax, [p.speed for p in pts], [p.amplitude_ratio for p in pts])
+    _, ax = validation.plot()
+    sustained = [p for p in validation.points if p.sustained]
+    died = [p for p in validation.points if not p.sustained]
+    assert sustained or died
+    if sustained:
+        assert _drawn(ax, [p.speed for p in sustained], [p.sim_amplitude_ratio for p in sustained])
+    if died:  # drawn on the gap's edge, A/delta = 1
+        assert _drawn(ax, [p.speed for p in died], [1.0] * len(died))
+    _, ax = spectrum.plot()  # the control rotation, computed in rad, drawn in degrees
+    keep = spectrum.frequency_hz <= 20.0
+    assert _drawn(ax, spectrum.frequency_hz[keep], np.degrees(spectrum.amplitude[keep]))
+    assert "deg" in ax.get_ylabel()

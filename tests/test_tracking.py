@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aselin.analysis.flutter import sweep_model
+from aselin.analysis.flutter import sweep_model, track_family
 from aselin.analysis.tracking import mac, track_modes
 from aselin.models.airspeed import AirspeedModel
 
@@ -83,3 +83,98 @@ def test_crossing_on_a_grid_point_is_found_once():
     r = sweep_model(_crossing_oscillators(), np.linspace(0.0, 10.0, 23))  # V = 5 is the 12th point
     assert [(c.mode, c.kind) for c in r.crossings] == [(1, "onset")]
     assert r.crossings[0].speed == pytest.approx(5.0, rel=1e-6)
+
+
+# --- track_family on families with a known answer ---------------------------------------------
+
+
+def _oscillator(w: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+    """(n, 2, 2) state matrices of x'' + 2 zeta w x' + w^2 x = 0."""
+    a = np.zeros((w.size, 2, 2))
+    a[:, 0, 1] = 1.0
+    a[:, 1, 0] = -(w**2)
+    a[:, 1, 1] = -2 * zeta * w
+    return a
+
+
+def _blocks(*blocks: np.ndarray) -> np.ndarray:
+    """Block-diagonal (n, m, m) from per-parameter blocks (uncoupled subsystems)."""
+    n, size = blocks[0].shape[0], sum(b.shape[1] for b in blocks)
+    out, i = np.zeros((n, size, size)), 0
+    for b in blocks:
+        out[:, i : i + b.shape[1], i : i + b.shape[1]] = b
+        i += b.shape[1]
+    return out
+
+
+def _family(build):
+    """matrix(p) for a scalar or an array of parameters, as track_family calls it."""
+
+    def matrix(p):
+        p = np.asarray(p, dtype=float)
+        a = build(np.atleast_1d(p))
+        return a if p.ndim else a[0]
+
+    return matrix
+
+
+def test_a_real_root_through_zero_is_divergence_not_flutter():
+    """An oscillator that stays damped beside a real root p - 0.55 crossing zero between two
+    grid points: no flutter crossing, though the real mode turns unstable."""
+    matrix = _family(lambda p: _blocks(_oscillator(10.0 + 0 * p, 0.05 + 0 * p), (p - 0.55)[:, None, None]))
+    tracked = track_family(matrix, np.linspace(0.0, 1.0, 6))
+    assert tracked.unstable[:, tracked.n_modes - 1].any() or tracked.unstable.any()
+    assert tracked.crossings == ()
+    assert tracked.parity[0] != tracked.parity[-1]
+
+
+def test_flutter_in_the_bracket_where_a_real_root_diverges():
+    """The oscillator's damping vanishes at p = 0.33 and the real root crosses zero at 0.37, in
+    one grid bracket: the determinant's sign changes there, yet the oscillator's crossing is
+    flutter and is found at its analytic place, w = 10 rad/s."""
+    matrix = _family(lambda p: _blocks(_oscillator(10.0 + 0 * p, 0.33 - p), (p - 0.37)[:, None, None]))
+    tracked = track_family(matrix, np.linspace(0.0, 1.0, 11))
+    assert len(tracked.crossings) == 1
+    where, root, _, becomes_unstable = tracked.crossings[0]
+    assert where == pytest.approx(0.33, abs=1e-9)
+    assert root == pytest.approx(10j, abs=1e-7)
+    assert becomes_unstable
+
+
+def test_two_real_roots_that_coalesce_into_an_unstable_pair_cross_as_conjugates():
+    """[[a, 1], [b, a]] has eigenvalues a +- sqrt(b): with a = p - 0.47 and b = 0.05 (0.45 - p)
+    two stable real roots meet at p = 0.45 and leave as a pair that crosses the axis at
+    p = 0.47, at +-j sqrt(0.001). Each real root is a physical mode at the first parameter, so
+    there are two crossings, one in each half-plane."""
+
+    def build(p):
+        a = np.zeros((p.size, 2, 2))
+        a[:, 0, 0] = a[:, 1, 1] = p - 0.47
+        a[:, 0, 1] = 1.0
+        a[:, 1, 0] = 0.05 * (0.45 - p)
+        return a
+
+    tracked = track_family(_family(build), np.linspace(0.0, 1.0, 11))
+    roots = sorted((c[1] for c in tracked.crossings), key=lambda r: r.imag)
+    assert [c[0] for c in tracked.crossings] == pytest.approx([0.47, 0.47], abs=1e-9)
+    assert roots == pytest.approx([-1j * np.sqrt(0.001), 1j * np.sqrt(0.001)], abs=1e-9)
+
+
+def test_inside_a_bracket_the_mode_is_told_by_its_shape_not_by_the_nearest_eigenvalue():
+    """Oscillator 1, w1 = 15 + 20 (p - 0.5)^2 and zeta1 = 0.05 - 0.1 p, loses its damping at
+    p = 0.5, where it passes 0.2 rad/s below oscillator 2 (w2 = 15.2, zeta2 = 0.001). The line
+    between oscillator 1's bracket ends (0.4, 0.6) points at oscillator 2; its eigenvectors
+    point at itself. The crossing is oscillator 1's: at p = 0.5, on the axis, at 15 rad/s."""
+
+    def build(p):
+        return _blocks(
+            _oscillator(15.0 + 20.0 * (p - 0.5) ** 2, 0.05 - 0.1 * p), _oscillator(15.2 + 0 * p, 0.001 + 0 * p)
+        )
+
+    matrix = _family(build)
+    tracked = track_family(matrix, np.linspace(0.0, 1.0, 6))
+    assert len(tracked.crossings) == 1
+    where, root, mode, _ = tracked.crossings[0]
+    assert where == pytest.approx(0.5, abs=1e-9)
+    assert root == pytest.approx(15j, abs=1e-7)
+    assert abs(tracked.eigenvalues[0, mode].imag) > 19.0  # oscillator 1: 20 rad/s at p = 0

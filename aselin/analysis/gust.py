@@ -7,14 +7,22 @@ The response comes from python-control's exact-discretisation ``forced_response`
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import control
 import numpy as np
 
 from aselin.analysis.flutter import linearly_unstable
 from aselin.design import Design, DesignError, Gust, check_design
-from aselin.errors import FLIGHT_SPEED, MAX_SAMPLES, POSITIVE_TIME, InputError, check_finite_response, check_samples
+from aselin.errors import (
+    FLIGHT_SPEED,
+    MAX_SAMPLES,
+    POSITIVE_TIME,
+    InputError,
+    check_finite_response,
+    check_samples,
+    one_of,
+)
 from aselin.models.ase import ase_lti
 
 if TYPE_CHECKING:
@@ -181,17 +189,24 @@ class Spectrum:
     """One-sided amplitude spectrum of a sampled signal (Hann window, amplitude-corrected)."""
 
     frequency_hz: np.ndarray  # [Hz]
-    amplitude: np.ndarray  # same unit as the signal
+    amplitude: np.ndarray  # [unit], the signal's
     label: str
+    unit: Literal["m", "rad"] = "m"  # the signal's: a displacement, or a rotation
 
     def plot(self, ax: Axes | None = None):
-        from aselin.plots.gust import plot_spectra
+        """A displacement in mm on a linear axis; a rotation in degrees on a logarithmic one."""
+        from aselin.plots.gust import plot_beta_spectra, plot_spectra
 
+        if self.unit == "rad":
+            return plot_beta_spectra([self], ax=ax)
         return plot_spectra([self], ax=ax)
 
 
-def amplitude_spectrum(t: np.ndarray, signal: np.ndarray, label: str = "") -> Spectrum:
-    """FFT amplitude of a uniformly sampled ``signal`` at times ``t`` [s]."""
+def amplitude_spectrum(
+    t: np.ndarray, signal: np.ndarray, label: str = "", *, unit: Literal["m", "rad"] = "m"
+) -> Spectrum:
+    """FFT amplitude of a uniformly sampled ``signal`` [unit] at times ``t`` [s]."""
+    one_of("unit", unit, ("m", "rad"))
     t = np.asarray(t, dtype=float)
     x = np.asarray(signal, dtype=float)
     dt = np.diff(t)
@@ -200,4 +215,4 @@ def amplitude_spectrum(t: np.ndarray, signal: np.ndarray, label: str = "") -> Sp
     window = np.hanning(x.size)
     spectrum = np.fft.rfft((x - x.mean()) * window)
     amplitude = 2 * np.abs(spectrum) / window.sum()
-    return Spectrum(np.fft.rfftfreq(x.size, dt[0]), amplitude, label)
+    return Spectrum(np.fft.rfftfreq(x.size, dt[0]), amplitude, label, unit)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 from aselin.design import DesignError, check_design
 from aselin.errors import InputError
@@ -26,10 +27,14 @@ __all__ = ["actuator_lti", "attach_inertia", "close_output_node", "static_gain"]
 NODE_INPUTS = ("beta_act", "beta_act_dot")
 
 
-def static_gain(gain: float, inputs: str, outputs: str, name: str) -> control.StateSpace:
-    """A named memoryless gain block."""
+def static_gain(
+    gain: float | ArrayLike, inputs: str | list[str], outputs: str | list[str], name: str
+) -> control.StateSpace:
+    """A named memoryless block: a scalar gain, or a matrix (one row per output)."""
+    d = np.atleast_2d(np.asarray(gain, dtype=float))
+    rows, columns = d.shape
     return control.ss(
-        np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[gain]], inputs=inputs, outputs=outputs, name=name
+        np.zeros((0, 0)), np.zeros((0, columns)), np.zeros((rows, 0)), d, inputs=inputs, outputs=outputs, name=name
     )
 
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from aselin.design import Design, DesignError, check_design
 from aselin.errors import InputError
-from aselin.models.actuator import NODE_INPUTS, through_freeplay
+from aselin.models.actuator import NODE_INPUTS, static_gain, through_freeplay
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.wing import OUTPUTS, wing_airspeed_model, wing_lti
 
@@ -40,15 +40,7 @@ class AseParts:
 
 def _spring_drive(design: Design) -> control.StateSpace:
     k = design.control_surface.stiffness_per_span * design.wing.semi_span
-    return control.ss(
-        np.zeros((0, 0)),
-        np.zeros((0, 3)),
-        np.zeros((1, 0)),
-        [[0.0, -k, 0.0]],
-        inputs=["beta_cmd", *NODE_INPUTS],
-        outputs=["T_act"],
-        name="spring",
-    )
+    return static_gain([[0.0, -k, 0.0]], ["beta_cmd", *NODE_INPUTS], ["T_act"], "spring")
 
 
 def _weights(drive: control.StateSpace, per_suffix: dict[str, float]) -> np.ndarray:

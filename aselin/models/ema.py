@@ -38,7 +38,8 @@ RIGID_FACTOR = 1e4
 
 
 def rigid_variant(ema: Ema) -> Ema:
-    """The same EMA with a drive train 1e4 times stiffer (same damping ratio)."""
+    """The same EMA with a drive train 1e4 times stiffer and the same damping ratio (its damping
+    100 times larger; the rotor's viscous loss is left as it is)."""
     return dataclasses.replace(
         ema,
         transmission_stiffness=ema.transmission_stiffness * RIGID_FACTOR,
@@ -221,15 +222,7 @@ def failed_drive(ema: Ema, failure: Failure) -> control.StateSpace:
     """
     damper = static_gain(-failure.damper, "beta_act_dot", "T_damper", "damper")
     if failure.mode == "declutched":
-        return control.ss(
-            np.zeros((0, 0)),
-            np.zeros((0, 3)),
-            np.zeros((1, 0)),
-            [[0.0, 0.0, -failure.damper]],
-            inputs=["beta_cmd", *NODE_INPUTS],
-            outputs=["T_act"],
-            name="ema_failed",
-        )
+        return static_gain([[0.0, 0.0, -failure.damper]], ["beta_cmd", *NODE_INPUTS], ["T_act"], "ema_failed")
     windings = short_circuit_damping(ema) / ema.torque_constant if failure.short_circuit else 0.0
     mechanics = ema_mechanics(dataclasses.replace(ema, current_loop="ideal", current_bandwidth_hz=None))
     blocks = [

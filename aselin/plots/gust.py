@@ -86,10 +86,12 @@ def plot_spectra(
     return fig, ax
 
 
-def plot_beta_spectra(spectra: Sequence[Spectrum], *, title: str, f_max: float = 20.0) -> tuple[Figure, Axes]:
+def plot_beta_spectra(
+    spectra: Sequence[Spectrum], ax: Axes | None = None, *, title: str | None = None, f_max: float = 20.0
+) -> tuple[Figure, Axes]:
     """Spectra of the control rotation (computed in rad), drawn in degrees on a logarithmic
     axis, where the freeplay's harmonics show decades below the fundamental."""
-    return plot_spectra(spectra, unit="deg", scale=np.degrees(1.0), log=True, f_max=f_max, title=title)
+    return plot_spectra(spectra, ax, unit="deg", scale=np.degrees(1.0), log=True, f_max=f_max, title=title)
 
 
 def plot_limited_response(
