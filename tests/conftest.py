@@ -70,9 +70,11 @@ def _fresh_caches_under_mutation():
     """Under mutation testing (mutmut sets MUTANT_UNDER_TEST in its forked workers) every memoised
     result (the loop design, the NLP, the bialternate map) is dropped once per worker and mutant,
     before its first test: a cache warmed before the fork would hand the unmutated result to
-    the mutant, while what the mutant's own tests memoise is the mutant's."""
+    the mutant, while what the mutant's own tests memoise is the mutant's. While mutmut records
+    which tests reach which function ("stats"), before every test: a test served from the
+    cache would not be recorded as reaching the functions behind it."""
     mutant = os.environ.get("MUTANT_UNDER_TEST")
-    if mutant and (os.getpid(), mutant) not in _CACHES_CLEARED_FOR:
+    if mutant and (mutant == "stats" or (os.getpid(), mutant) not in _CACHES_CLEARED_FOR):
         _CACHES_CLEARED_FOR.add((os.getpid(), mutant))
         for name, module in list(sys.modules.items()):
             if name == "aselin" or name.startswith("aselin."):

@@ -267,6 +267,8 @@ def test_models_name_their_states_and_outputs(baseline):
     wing = ["wing_q_b", "wing_q_t", "wing_q_beta", "wing_q_b_dot", "wing_q_t_dot", "wing_q_beta_dot"]
     ema = ["ema_mechanics_theta_m", "ema_mechanics_omega_m", "ema_mechanics_i", "speed_pi_speed_integral"]
     sha = ["sha_x_v", "sha_x_v_dot", "sha_y_oil"]
+    assert [actuator_lti(baseline, kind).name for kind in ("ema", "sha")] == ["ema", "sha"]
+    assert actuator_lti(baseline, "ema", rigid=True).name == "ema"
     assert actuator_lti(baseline, "ema").state_labels == [*ema, "beta_act"]
     assert actuator_lti(baseline, "sha").state_labels == [*sha, "output_node_beta_act", "output_node_beta_act_dot"]
     signals = ["z_tip", "theta_tip", "beta", "T_hinge"]
@@ -277,8 +279,11 @@ def test_models_name_their_states_and_outputs(baseline):
         ("ema-failed", [], []),
     ):
         sys = ase_lti(baseline, 40.0, kind)
+        assert sys.name == f"ase_{kind}"
         assert sys.state_labels == [*wing, *states], kind
         assert sys.output_labels == [*signals, *outputs], kind
+    motor_off = ase_lti(baseline.with_values({"failure.mode": "motor-off"}), 40.0, "ema-failed")
+    assert motor_off.state_labels == [*wing, "ema_failed_ema_mechanics_theta_m", "ema_failed_ema_mechanics_omega_m"]
     sys = ase_lti(baseline, 40.0, "sha")
     np.testing.assert_array_equal(
         sys.C[sys.output_labels.index("x_v")], np.eye(sys.nstates)[sys.state_labels.index("sha_x_v")]

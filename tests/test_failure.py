@@ -2,16 +2,25 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
 import pytest
 
 from aselin import load_design
-from aselin.analysis.damper import critical_speed, damper_design, required_speed
-from aselin.analysis.flutter import flutter_sweep
+from aselin.analysis.damper import (
+    MAX_DAMPERS,
+    critical_speed,
+    damper_design,
+    damper_grid,
+    default_dampers,
+    required_speed,
+)
+from aselin.analysis.flutter import flutter_sweep, speed_grid
 from aselin.cli import main
 from aselin.design import DesignError
+from aselin.errors import InputError
 from aselin.models.ase import ase_airspeed_model, ase_lti
 from aselin.models.ema import short_circuit_damping
 from aselin.models.wing import wing_airspeed_model
@@ -170,3 +179,81 @@ def test_no_freeplay_model_for_the_failed_ema(capsys):
     gap = ["--set", "freeplay.gap_deg=0.3"]
     assert main(["simulate", str(BASELINE), "--speed", "50", "--nonlinear", "--actuator", "ema-failed", *gap]) == 2
     assert "no freeplay model" in capsys.readouterr().err
+
+
+def test_damper_json_writes_no_flutter_in_the_sweep_as_null(baseline):
+    """+inf in the curve (no flutter below the sweep's top) is null in JSON, every finite speed kept."""
+    r = damper_design(baseline, np.array([0.0, 100.0, 1e4]))
+    curve = dataclasses.replace(r, flutter_speeds=np.array([50.0, np.inf, 80.5]))
+    data = json.loads(json.dumps(curve.to_json(), allow_nan=False))
+    assert data["curve"] == {"damper": [0.0, 100.0, 1e4], "flutter_speed": [50.0, None, 80.5]}
+    assert data["required_speed"] == r.required_speed and data["min_damper"] == r.min_damper
+    assert data["achievable"] is r.achievable
+
+
+@pytest.mark.parametrize(
+    "dampers",
+    [
+        [[0.0, 1.0], [2.0, 3.0]],
+        [5.0],
+        np.arange(MAX_DAMPERS + 1.0),
+        [0.0, np.nan],
+        [-1.0, 2.0],
+        [0.0, 5.0, 5.0],
+        [0.0, 5.0, 3.0],
+        ["a", "b"],
+        [0.0, np.inf],
+    ],
+)
+def test_a_damper_grid_it_cannot_sweep_is_refused(dampers):
+    with pytest.raises(InputError, match=r"dampers: .*expected 2 to 1000 increasing values >= 0"):
+        damper_grid(dampers)
+
+
+def test_damper_grids_at_the_bounds_are_taken_as_floats():
+    assert damper_grid([0, 1]).dtype == float
+    np.testing.assert_array_equal(damper_grid(np.arange(MAX_DAMPERS)), np.arange(MAX_DAMPERS, dtype=float))
+    np.testing.assert_array_equal(damper_grid(None), default_dampers())
+
+
+def test_the_sweep_must_reach_past_the_required_speed(baseline):
+    """The damper is sized on the design's sweep grid: its top must lie above 1.15 V_D (equal
+    is not enough: nothing would be seen above the requirement); the point below it may not."""
+    required = required_speed(baseline)
+    with pytest.raises(DesignError, match=r"sweep\.v_max: got"):
+        damper_design(baseline.with_values({"sweep.v_max": required}), [0.0, 1e3])
+    step = baseline.sweep.v_max - speed_grid(baseline)[-2]
+    just = damper_design(baseline.with_values({"sweep.v_max": required + 0.5 * step}), [0.0, 1e3])
+    assert just.v_max == pytest.approx(required + 0.5 * step)
+
+
+def test_no_damper_is_needed_where_the_free_surface_clears_the_requirement(baseline):
+    """With V_D low enough, the failed EMA without a damper already flutters above 1.15 V_D."""
+    undamped = damper_design(baseline, [0.0, 1e3]).undamped_flutter_speed
+    design = baseline.with_values({"envelope.dive_speed": 0.5 * undamped / 1.15})
+    r = damper_design(design, [0.0, 1e3])
+    assert r.min_damper == 0.0 and r.achievable
+    assert r.mode == design.failure.mode and r.short_circuit == design.failure.short_circuit
+    assert r.below_fails is None and r.confirmed
+    assert r.detail_dampers.size == 0 and r.detail_speeds.size == 0
+
+
+@pytest.mark.parametrize("mode", ["declutched", "motor-off"])
+def test_the_minimum_damper_does_not_depend_on_the_grid_that_brackets_it(baseline, mode):
+    """The default grid brackets the minimum damper between two of its points; a grid of two
+    points, 0 and 1e4 N m s/rad, brackets it from zero. Both find the same damper, and at it
+    the flutter speed is at or above 1.15 V_D (the one tried on the passing side)."""
+    design = baseline.with_values({"failure.mode": mode})
+    fine, coarse = damper_design(design), damper_design(design, [0.0, 1e4])
+    assert fine.min_damper == pytest.approx(coarse.min_damper, rel=1e-6)
+    for r in (fine, coarse):
+        assert r.min_damper_flutter_speed >= r.required_speed
+        assert r.mode == mode and r.short_circuit is False
+
+
+def test_a_flutter_free_sweep_has_an_infinite_critical_speed(baseline):
+    """No flutter below the sweep's top: +inf (drawn at the top, written null in JSON)."""
+    low = flutter_sweep(baseline.with_values({"sweep.v_max": 20.0}), actuator="ema-failed")
+    assert low.flutter_speed is None and critical_speed(low) == np.inf
+    full = flutter_sweep(baseline, actuator="ema-failed")
+    assert critical_speed(full) == full.flutter_speed

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import control
@@ -11,7 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from aselin import gust_response, load_design
-from aselin.analysis.lco import axis_crossings, bialternate_sum, lco_analysis
+from aselin.analysis.lco import LcoPoint, axis_crossings, bialternate_sum, lco_analysis, link_branches
 from aselin.cli import main
 from aselin.models.ase import ase_airspeed_model
 from aselin.models.freeplay import FreeplayNonlinearity, deadzone, deadzone_gain, gain_amplitude
@@ -226,6 +227,37 @@ def test_df_excursion_past_the_gap_near_flutter(baseline, actuator):
     tolerance = _third_harmonic_ratio(df.amplitude_ratio)
     assert 0.3 < tolerance < 0.45
     assert (df.amplitude_ratio - 1) / (sim - 1) == pytest.approx(1.0, abs=tolerance)
+
+
+def _cycle(speed: float, amplitude_ratio: float, frequency_hz: float, stable: bool = True) -> LcoPoint:
+    return LcoPoint(speed, amplitude_ratio, None, frequency_hz, stable, 0.5, 0)
+
+
+def test_branches_follow_frequency_before_amplitude():
+    """Two cycles 1 Hz apart at each speed: the branch keeps its frequency even when the other
+    cycle is nearer in amplitude (0.5 Hz at most between neighbours)."""
+    points = [_cycle(40, 1.10, 5.0), _cycle(40, 1.60, 6.0), _cycle(41, 1.50, 5.1), _cycle(41, 1.15, 6.1)]
+    assert link_branches(points, np.array([40.0, 41.0])) == ((0, 2), (1, 3))
+
+
+def test_branches_take_the_nearest_amplitude_and_keep_stability_apart():
+    """Two candidates of the same stability and frequency: the nearer amplitude continues the
+    branch, the other starts one; a cycle of the other stability never joins."""
+    points = [_cycle(40, 1.10, 5.0), _cycle(41, 1.50, 5.1), _cycle(41, 1.12, 5.2), _cycle(41, 1.11, 5.0, stable=False)]
+    assert link_branches(points, np.array([40.0, 41.0])) == ((0, 2), (1,), (3,))
+    far = [_cycle(40, 1.10, 5.0), _cycle(41, 2.30, 5.0)]  # more than e^0.7 apart
+    assert link_branches(far, np.array([40.0, 41.0])) == ((0,), (1,))
+
+
+def test_lco_analysis_defaults_to_the_designs_hinge_and_reports_its_gap(baseline):
+    design = baseline.with_values({"freeplay.gap_deg": 0.3})
+    default = lco_analysis(design, speeds=[60.0])
+    assert default.actuator == design.actuator
+    assert default.points == lco_analysis(design, actuator=design.actuator, speeds=[60.0]).points
+    assert default.gap_deg == 0.3
+    without = lco_analysis(dataclasses.replace(baseline, freeplay=None), speeds=[60.0])
+    assert without.gap_deg == 0.0
+    assert all(p.amplitude_deg is None for p in without.points)
 
 
 def test_lco_cli_json_contract(capsys):

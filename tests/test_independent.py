@@ -16,6 +16,7 @@ from scipy.optimize import linear_sum_assignment
 from aselin.analysis.actuators import dynamic_stiffness
 from aselin.analysis.flutter import sweep_model
 from aselin.analysis.gust import gust_response
+from aselin.analysis.lco import default_speeds, lco_analysis
 from aselin.analysis.tracking import track_modes
 from aselin.models.aero import strip_coefficients
 from aselin.models.airspeed import AirspeedModel
@@ -229,6 +230,37 @@ def test_gust_response_json_and_csv_hold_its_arrays(baseline):
     assert len(rows) == r.t.size
     np.testing.assert_allclose([float(x["beta_rad"]) for x in rows], r.beta, rtol=1e-8, atol=1e-15)
     np.testing.assert_allclose([float(x["w_gust_m_per_s"]) for x in rows], r.w_gust, rtol=1e-8, atol=1e-12)
+
+
+def test_lco_json_holds_every_cycle_and_each_linearly_unstable_speed(baseline):
+    """Past the linear flutter speed there is no cycle, one null point flagged instead; points
+    by increasing speed; each branch indexes the same cycles in the JSON as in the result."""
+    design = baseline.with_values({"freeplay.gap_deg": 0.3})
+    result = lco_analysis(design, actuator="spring", speeds=[90.0, 40.0, 60.0, 85.0])
+    assert result.unstable_speeds == (85.0, 90.0)  # the spring's V_f is 82.2 m/s
+    data = json.loads(json.dumps(result.to_json()))
+    points = data["points"]
+    assert [p["speed"] for p in points] == sorted(p["speed"] for p in points)
+    assert len(points) == len(result.points) + 2
+    flagged = [p for p in points if p["linearly_unstable"]]
+    assert [p["speed"] for p in flagged] == [85.0, 90.0]
+    for p in flagged:
+        assert p["amplitude_ratio"] is p["amplitude_deg"] is p["frequency_hz"] is p["stable"] is None
+    for branch, indices in zip(result.branches, data["branches"], strict=True):
+        for i, j in zip(branch, indices, strict=True):
+            held, written = result.points[i], points[j]
+            assert written["speed"] == held.speed and written["amplitude_ratio"] == held.amplitude_ratio
+            assert written["stable"] == held.stable and written["linearly_unstable"] is False
+
+
+def test_lco_default_speeds_run_to_a_tenth_past_linear_flutter(baseline):
+    """60 speeds from the sweep's lowest (at least 1 m/s) to 1.1 V_f, or to the sweep's top."""
+    design = baseline.with_values({"sweep.v_min": 0.0, "sweep.v_max": 200.0})
+    np.testing.assert_allclose(default_speeds(design, 80.0), np.linspace(1.0, 88.0, 60), rtol=1e-15)
+    np.testing.assert_allclose(default_speeds(design, 190.0), np.linspace(1.0, 200.0, 60), rtol=1e-15)
+    np.testing.assert_allclose(default_speeds(design, None), np.linspace(1.0, 200.0, 60), rtol=1e-15)
+    later = design.with_values({"sweep.v_min": 20.0})
+    assert default_speeds(later, 80.0)[0] == 20.0
 
 
 def test_freeplay_nonlinearity_is_the_unit_dead_zone_by_default():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import casadi as ca
@@ -114,6 +115,28 @@ def test_first_order_current_loop_needs_its_bandwidth(tmp_path):
 def test_ideal_current_loop_designs_too(baseline):
     r = design_loops(baseline.with_values({"ema.current_loop": "ideal"}))
     assert r.achieved.speed_bandwidth_hz == pytest.approx(15.0, rel=0.02)
+
+
+def test_loop_design_json_holds_its_gains_targets_and_figures(baseline):
+    r = design_loops(baseline)
+    data = json.loads(json.dumps(r.to_json()))
+    assert data["gains"] == {
+        "speed_kp": r.gains.speed_kp,
+        "speed_ki": r.gains.speed_ki,
+        "position_kp": r.gains.position_kp,
+    }
+    t = baseline.ema.targets
+    assert data["targets"] == {
+        "speed_bandwidth_hz": t.speed_bandwidth_hz,
+        "position_bandwidth_hz": t.position_bandwidth_hz,
+        "phase_margin_deg": t.phase_margin_deg,
+        "max_sensitivity": t.max_sensitivity,
+    }
+    assert data["achieved"] == r.achieved.to_json()
+    assert data["achieved"]["speed_bandwidth_hz"] == r.achieved.speed_bandwidth_hz
+    assert data["solver"] == {"status": r.solver_status, "iterations": r.iterations}
+    given = dataclasses.replace(r, targets=None, predicted=None, solver_status="given", iterations=0)
+    assert given.to_json()["targets"] is None
 
 
 def test_loops_json_contract(capsys):

@@ -104,6 +104,15 @@ def test_every_result_plot_draws_what_it_holds(literature, baseline):
         assert fig is np.atleast_1d(axes).ravel()[0].figure, name
         assert _lines(axes), f"{name}: nothing drawn"
         plt.close(fig)
+        # on axes given: drawn there, and those axes returned
+        shape = np.shape(axes)
+        given_fig, given = plt.subplots(*shape) if shape else plt.subplots()
+        fig, axes = result.plot(given)
+        assert fig is given_fig and np.all(np.asarray(axes, dtype=object) == np.asarray(given, dtype=object)), name
+        assert all(ax.get_lines() or ax.collections for ax in np.atleast_1d(given).ravel()), (
+            f"{name}: an axis left empty"
+        )
+        plt.close(fig)
     # the data drawn are the arrays held (unit conversions as labelled)
     fig, axes = gust.plot()
     np.testing.assert_allclose(axes[2].get_lines()[0].get_ydata(), np.degrees(gust.beta))

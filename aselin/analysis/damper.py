@@ -24,7 +24,7 @@ from aselin.models.ase import ase_airspeed_model
 if TYPE_CHECKING:
     pass
 
-__all__ = ["DamperResult", "critical_speed", "damper_design", "default_dampers", "required_speed"]
+__all__ = ["DamperResult", "critical_speed", "damper_design", "damper_grid", "default_dampers", "required_speed"]
 
 FAILED = "ema-failed"
 # A mode counts as unstable above this damping ratio below zero: the free surface's rigid
@@ -44,6 +44,27 @@ def required_speed(design: Design) -> float:
 def default_dampers(n: int = 41) -> np.ndarray:
     """0 and a logarithmic grid from 1 to 1e5 N m s/rad."""
     return np.concatenate([[0.0], np.logspace(0.0, 5.0, n)])
+
+
+def damper_grid(dampers: ArrayLike | None = None) -> np.ndarray:
+    """``dampers`` [N m s/rad] checked: 2 to :data:`MAX_DAMPERS` increasing values >= 0, as
+    floats (default :func:`default_dampers`)."""
+    if dampers is None:
+        return default_dampers()
+    expected = f"expected 2 to {MAX_DAMPERS} increasing values >= 0 [N m s/rad]"
+    try:
+        d = np.asarray(dampers, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("dampers", f"got {dampers!r:.60}, {expected}") from None
+    if (
+        d.ndim != 1
+        or not 2 <= d.size <= MAX_DAMPERS
+        or np.any(~np.isfinite(d))
+        or np.any(d < 0)
+        or np.any(np.diff(d) <= 0)
+    ):
+        raise InputError("dampers", expected)
+    return d
 
 
 def critical_speed(result: FlutterResult) -> float:
@@ -141,15 +162,7 @@ def damper_design(design: Design, dampers: ArrayLike | None = None) -> DamperRes
         raise DesignError("failure", "missing, expected a table: the failure mode the damper is for")
     if design.ema is None:
         raise DesignError("ema", "missing, expected a table: the failed actuator is the EMA")
-    d = default_dampers() if dampers is None else np.asarray(dampers, dtype=float)
-    if (
-        d.ndim != 1
-        or not 2 <= d.size <= MAX_DAMPERS
-        or np.any(~np.isfinite(d))
-        or np.any(d < 0)
-        or np.any(np.diff(d) <= 0)
-    ):
-        raise InputError("dampers", f"expected 2 to {MAX_DAMPERS} increasing values >= 0 [N m s/rad]")
+    d = damper_grid(dampers)
     required = required_speed(design)
     grid = speed_grid(design)
     if not grid[-1] > required:
@@ -171,11 +184,20 @@ def damper_design(design: Design, dampers: ArrayLike | None = None) -> DamperRes
         lo, hi = d[i], d[i + 1]
         if lo == 0.0:
             lo = hi * 1e-6
-        root = brentq(lambda log_d: speed_at(np.exp(log_d)) - required, np.log(lo), np.log(hi), xtol=1e-10, rtol=1e-10)
-        min_damper = float(np.exp(root))
+        passing: list[float] = []  # dampers tried that meet the requirement
+
+        def margin(log_d: float) -> float:
+            damper = float(np.exp(log_d))
+            excess = speed_at(damper) - required
+            if excess >= 0:
+                passing.append(damper)
+            return excess
+
+        root = brentq(margin, np.log(lo), np.log(hi), xtol=1e-10, rtol=1e-10)
+        # The passing damper tried nearest above the root (hi at worst): the root of a jump in
+        # the curve may sit a hair on its failing side.
+        min_damper = min(x for x in passing if x >= np.exp(root) * (1 - 1e-12))
         detail = np.exp(np.linspace(np.log(lo), np.log(hi), DETAIL))
-        if speed_at(min_damper) < required:  # the root of a jump may sit a hair on its failing side
-            min_damper *= 1 + 1e-8
     at_min = None if min_damper is None else speed_at(min_damper)
     # At min_damper the critical mode is neutral at the required speed itself: check just below.
     confirmed = min_damper is not None and stable_up_to(design, min_damper, required * (1 - 1e-6))

@@ -26,7 +26,7 @@ from aselin.models.ase import ase_airspeed_model
 from aselin.models.wing import wing_airspeed_model
 
 if TYPE_CHECKING:
-    from matplotlib.axes import Axes
+    pass
 
 __all__ = ["Crossing", "FlutterResult", "flutter_sweep", "sweep_model"]
 
@@ -153,26 +153,6 @@ class FlutterResult:
         from aselin.plots.flutter import plot_vf_vg
 
         return plot_vf_vg(self, axes=ax)
-
-    def plot_vg(self, ax: Axes | None = None):
-        from aselin.plots.flutter import plot_vg
-
-        return plot_vg(self, ax=ax)
-
-    def plot_vf(self, ax: Axes | None = None):
-        from aselin.plots.flutter import plot_vf
-
-        return plot_vf(self, ax=ax)
-
-    def plot_real_part(self, ax: Axes | None = None):
-        from aselin.plots.flutter import plot_real_part
-
-        return plot_real_part(self, ax=ax)
-
-    def plot_root_locus(self, ax: Axes | None = None):
-        from aselin.plots.flutter import plot_root_locus
-
-        return plot_root_locus(self, ax=ax)
 
 
 def speed_grid(design: Design) -> np.ndarray:

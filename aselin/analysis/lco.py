@@ -36,7 +36,15 @@ from aselin.models.freeplay import gain_amplitude
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["LcoPoint", "LcoResult", "lco_analysis"]
+__all__ = [
+    "LcoPoint",
+    "LcoResult",
+    "axis_crossings",
+    "bialternate_sum",
+    "default_speeds",
+    "lco_analysis",
+    "link_branches",
+]
 
 NEUTRAL = 1e-11  # |Re lambda| / |lambda| below which a root of A(V, N*) is on the imaginary axis
 NEWTON_STEPS = 5  # at most, from a gain of the pencil onto the axis (two or three are enough)
@@ -124,8 +132,11 @@ class LcoResult:
         return plot_lco(self, ax=ax)
 
 
-def _link(points: list[LcoPoint], speeds: np.ndarray) -> tuple[tuple[int, ...], ...]:
-    """Chain points of neighbouring speeds with the same stability and a close amplitude and frequency."""
+def link_branches(points: list[LcoPoint], speeds: np.ndarray) -> tuple[tuple[int, ...], ...]:
+    """Chain the cycles of neighbouring speeds into branches (indices into ``points``, by
+    increasing speed): a branch goes on to a cycle of the same stability, an amplitude within
+    a factor e^0.7 (about 2) and a frequency within 0.5 Hz of its last one, the nearest in
+    amplitude if several qualify; any cycle left over starts a branch of its own."""
     by_speed = {float(v): [i for i, p in enumerate(points) if p.speed == v] for v in speeds}
     branches: list[list[int]] = []
     open_ends: list[list[int]] = []
@@ -280,4 +291,4 @@ def lco_analysis(design: Design, *, actuator: str | None = None, speeds: ArrayLi
                     mode=mode,
                 )
             )
-    return LcoResult(kind, gap_deg, v, linear, tuple(points), _link(points, v), tuple(unstable))
+    return LcoResult(kind, gap_deg, v, linear, tuple(points), link_branches(points, v), tuple(unstable))

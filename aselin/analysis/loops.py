@@ -65,10 +65,6 @@ class Cx:
 
     __radd__ = __add__
 
-    def __sub__(self, other: Cx | float) -> Cx:
-        other = _cx(other)
-        return Cx(self.re - other.re, self.im - other.im)
-
     def __mul__(self, other: Cx | float) -> Cx:
         other = _cx(other)
         return Cx(self.re * other.re - self.im * other.im, self.re * other.im + self.im * other.re)
