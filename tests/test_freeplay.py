@@ -80,6 +80,39 @@ def test_bialternate_sum_has_the_pairwise_sums_of_the_eigenvalues(n, seed):
     assert cost[rows, cols].max() < 1e-9 * max(1.0, np.abs(lam).max())
 
 
+def _two_oscillators(w: tuple[float, float], zeta0: tuple[float, float], zeta1: tuple[float, float]):
+    """State matrices at N = 0 and N = 1 of two uncoupled oscillators whose damping ratios go
+    linearly from ``zeta0`` to ``zeta1`` with the gain N (so the pencil is exact)."""
+
+    def a(zeta):
+        out = np.zeros((4, 4))
+        for k in range(2):
+            out[2 * k, 2 * k + 1] = 1.0
+            out[2 * k + 1, 2 * k] = -(w[k] ** 2)
+            out[2 * k + 1, 2 * k + 1] = -2 * zeta[k] * w[k]
+        return out
+
+    return a(zeta0), a(zeta1)
+
+
+@pytest.mark.parametrize(
+    ("zeta0", "zeta1", "expected"),
+    [  # the faster oscillator loses its damping at N = 0.5, slowly (dRe/dN = 0.4 /s)
+        ((0.05, 0.01), (0.05, -0.01), (0.5, 20j, 1, True)),
+        # the slower one gains damping through N = 0.25 (dRe/dN = -0.4 /s): it turns stable
+        ((-0.01, 0.05), (0.03, 0.05), (0.25, 10j, 0, False)),
+    ],
+)
+def test_axis_crossing_by_hand_root_rank_and_direction(zeta0, zeta1, expected):
+    """zeta(N) = 0 where the pencil's root sits at +-j w: its gain, root, rank by frequency
+    among the upper roots, and whether a larger N destabilises it, all known by hand."""
+    (crossing,) = axis_crossings(*_two_oscillators((10.0, 20.0), zeta0, zeta1))
+    gain, root, rank, destabilising = crossing
+    assert gain == pytest.approx(expected[0], abs=1e-12)
+    assert root == pytest.approx(expected[1], abs=1e-9)
+    assert (rank, destabilising) == expected[2:]
+
+
 def _unstable_count(a: np.ndarray) -> int:
     return int(np.count_nonzero(np.linalg.eigvals(a).real > 0))
 

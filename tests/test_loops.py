@@ -37,6 +37,7 @@ def test_nlp_and_python_control_agree_on_the_margins(baseline):
     assert r.predicted.speed_phase_margin_deg == pytest.approx(r.achieved.speed_phase_margin_deg, abs=0.05)
     assert r.predicted.position_phase_margin_deg == pytest.approx(r.achieved.position_phase_margin_deg, abs=0.05)
     assert r.predicted.speed_max_sensitivity == pytest.approx(r.achieved.speed_max_sensitivity, rel=1e-3)
+    assert r.solver_status == "Solve_Succeeded" and r.iterations >= 1  # IPOPT's own report
 
 
 def test_casadi_gradients_match_finite_differences(baseline):
