@@ -34,27 +34,35 @@ def _equivalent() -> dict[str, str]:
     return out
 
 
-def main() -> int:
-    metas = sorted((ROOT / "mutants" / "aselin").rglob("*.py.meta"))
-    if not metas:
-        print("no mutmut results under mutants/: run `make mutation` first", file=sys.stderr)
-        return 2
-    equivalent = _equivalent()
+def _tally(metas: list[Path], equivalent: dict[str, str]):
+    """(counts per module, survivors per module, listed equivalents that a test killed)."""
     counts: dict[str, Counter] = defaultdict(Counter)
     survivors: dict[str, list[str]] = defaultdict(list)
+    stale: list[str] = []
     for meta in metas:
         module = str(meta.relative_to(ROOT / "mutants")).removesuffix(".meta")
         for name, code in json.loads(meta.read_text(encoding="utf-8"))["exit_code_by_key"].items():
             status = status_by_exit_code[code]
-            if name in equivalent:
-                counts[module]["equivalent"] += 1
-            elif status in KILLED:
+            if status in KILLED:
                 counts[module]["killed"] += 1
+                if name in equivalent:
+                    stale.append(name)  # a test tells it apart after all: it is no equivalent
+            elif name in equivalent:
+                counts[module]["equivalent"] += 1
             elif status == "not checked":
                 counts[module]["not checked"] += 1
             else:
                 counts[module]["survived"] += 1
                 survivors[module].append(f"{name} ({status})")
+    return counts, survivors, stale
+
+
+def main() -> int:
+    metas = sorted((ROOT / "mutants" / "aselin").rglob("*.py.meta"))
+    if not metas:
+        print("no mutmut results under mutants/: run `make mutation` first", file=sys.stderr)
+        return 2
+    counts, survivors, stale = _tally(metas, _equivalent())
     print("# Mutation score of the physics modules\n")
     print("| module | killed | survived | equivalent | not checked | score |")
     print("| --- | --- | --- | --- | --- | --- |")
@@ -72,10 +80,29 @@ def main() -> int:
         f"| **all** | {total['killed']} | {total['survived']} | {total['equivalent']} | {total['not checked']} "
         f"| **{100 * overall:.1f} %** (target {100 * TARGET:.0f} %) |"
     )
-    print("\n## Survivors (`mutmut show NAME` shows each)\n")
+    if stale:
+        print("\nListed in benchmarks/mutation_equivalent.txt but killed (remove them): " + ", ".join(stale))
+    print("\n## Survivors: each mutant's changed lines (`mutmut show NAME` shows the whole diff)\n")
     for module, names in sorted(survivors.items()):
-        print(f"- {module}: " + ", ".join(sorted(names)))
+        print(f"### {module}\n")
+        for name in sorted(names):
+            print(f"- `{name}`")
+            for line in _changed_lines(name.split(" (")[0], module):
+                print(f"    `{line}`")
+        print()
     return 0
+
+
+def _changed_lines(name: str, module: str) -> list[str]:
+    """The lines a mutant removes (-) and adds (+), stripped."""
+    from mutmut.mutation.diff_apply import get_diff_for_mutant
+
+    try:
+        diff = get_diff_for_mutant(name, path=module)
+    except Exception:  # a mutant mutmut can no longer read: reported by name only
+        return []
+    changed = [line for line in diff.splitlines() if line[:1] in "+-" and line[:3] not in ("---", "+++")]
+    return [f"{line[0]} {line[1:].strip()}" for line in changed]
 
 
 if __name__ == "__main__":

@@ -222,9 +222,11 @@ def test_the_sweep_must_reach_past_the_required_speed(baseline):
     required = required_speed(baseline)
     with pytest.raises(DesignError, match=r"sweep\.v_max: got"):
         damper_design(baseline.with_values({"sweep.v_max": required}), [0.0, 1e3])
-    step = baseline.sweep.v_max - speed_grid(baseline)[-2]
-    just = damper_design(baseline.with_values({"sweep.v_max": required + 0.5 * step}), [0.0, 1e3])
-    assert just.v_max == pytest.approx(required + 0.5 * step)
+    # 50 speeds from 0 whose last is half a step above the requirement
+    top = required / (1 - 0.5 / 49)
+    design = baseline.with_values({"sweep.v_min": 0.0, "sweep.v_max": top, "sweep.n": 50})
+    assert speed_grid(design)[-2] < required < speed_grid(design)[-1]
+    assert damper_design(design, [0.0, 1e3]).v_max == pytest.approx(top)
 
 
 def test_no_damper_is_needed_where_the_free_surface_clears_the_requirement(baseline):
@@ -257,3 +259,17 @@ def test_a_flutter_free_sweep_has_an_infinite_critical_speed(baseline):
     assert low.flutter_speed is None and critical_speed(low) == np.inf
     full = flutter_sweep(baseline, actuator="ema-failed")
     assert critical_speed(full) == full.flutter_speed
+
+
+def test_where_the_free_surface_clears_but_a_small_damper_does_not(baseline):
+    """The declutched curve dips (57.8 m/s at 237 N m s/rad, 69.2 m/s undamped): with 1.15 V_D
+    between the two, no damper passes but the minimum is the top of the dip, and 0.9 of it
+    fails though a vanishing damper would pass."""
+    curve = damper_design(baseline)
+    required = 0.5 * (curve.lowest[1] + curve.undamped_flutter_speed)
+    r = damper_design(baseline.with_values({"envelope.dive_speed": required / 1.15}))
+    assert r.flutter_speeds[0] > r.required_speed
+    assert r.min_damper > curve.lowest[0] and r.below_fails is True and r.confirmed
+    # the zoom between the grid points around the minimum, each with its flutter speed
+    assert r.detail_dampers.size == r.detail_speeds.size > 2
+    assert r.detail_dampers.min() < r.min_damper < r.detail_dampers.max()

@@ -11,9 +11,17 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from aselin import gust_response, load_design
-from aselin.analysis.lco import LcoPoint, axis_crossings, bialternate_sum, lco_analysis, link_branches
+from aselin import DesignError, gust_response, load_design
+from aselin.analysis.lco import (
+    LcoPoint,
+    axis_crossings,
+    bialternate_sum,
+    default_speeds,
+    lco_analysis,
+    link_branches,
+)
 from aselin.cli import main
+from aselin.errors import InputError
 from aselin.models.ase import ase_airspeed_model
 from aselin.models.freeplay import FreeplayNonlinearity, deadzone, deadzone_gain, gain_amplitude
 from aselin.models.wing import wing_matrices
@@ -276,10 +284,12 @@ def test_branches_follow_frequency_before_amplitude():
 def test_branches_take_the_nearest_amplitude_and_keep_stability_apart():
     """Two candidates of the same stability and frequency: the nearer amplitude continues the
     branch, the other starts one; a cycle of the other stability never joins."""
-    points = [_cycle(40, 1.10, 5.0), _cycle(41, 1.50, 5.1), _cycle(41, 1.12, 5.2), _cycle(41, 1.11, 5.0, stable=False)]
+    points = [_cycle(40, 1.10, 5.0), _cycle(41, 1.05, 5.1), _cycle(41, 1.12, 5.2), _cycle(41, 1.11, 5.0, stable=False)]
     assert link_branches(points, np.array([40.0, 41.0])) == ((0, 2), (1,), (3,))
     far = [_cycle(40, 1.10, 5.0), _cycle(41, 2.30, 5.0)]  # more than e^0.7 apart
     assert link_branches(far, np.array([40.0, 41.0])) == ((0,), (1,))
+    large = [_cycle(40, 3.0, 5.0), _cycle(41, 3.3, 5.0)]  # a tenth apart, at large amplitudes
+    assert link_branches(large, np.array([40.0, 41.0])) == ((0, 1),)
 
 
 def test_lco_analysis_defaults_to_the_designs_hinge_and_reports_its_gap(baseline):
@@ -288,6 +298,16 @@ def test_lco_analysis_defaults_to_the_designs_hinge_and_reports_its_gap(baseline
     assert default.actuator == design.actuator
     assert default.points == lco_analysis(design, actuator=design.actuator, speeds=[60.0]).points
     assert default.gap_deg == 0.3
+    for p in default.points:  # the gain at each cycle is the DF of its amplitude
+        assert p.gain == pytest.approx(float(deadzone_gain(p.amplitude_ratio)), rel=1e-9)
+        assert isinstance(p.mode, int) and p.mode >= 0
+    np.testing.assert_array_equal(default.speeds, [60.0])
+    swept = lco_analysis(design)  # 60 speeds up to 1.1 V_f by default
+    np.testing.assert_array_equal(swept.speeds, default_speeds(design, swept.linear_flutter_speed))
+    with pytest.raises(InputError, match="speeds: "):
+        lco_analysis(design, speeds=[-1.0])
+    with pytest.raises(DesignError, match=r"got 'ema-failed'.*no freeplay model"):
+        lco_analysis(design, actuator="ema-failed", speeds=[60.0])
     without = lco_analysis(dataclasses.replace(baseline, freeplay=None), speeds=[60.0])
     assert without.gap_deg == 0.0
     assert all(p.amplitude_deg is None for p in without.points)

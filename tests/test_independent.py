@@ -14,7 +14,7 @@ import pytest
 from scipy.optimize import linear_sum_assignment
 
 from aselin.analysis.actuators import dynamic_stiffness
-from aselin.analysis.flutter import sweep_model
+from aselin.analysis.flutter import flutter_sweep, sweep_model
 from aselin.analysis.gust import gust_response
 from aselin.analysis.lco import default_speeds, lco_analysis
 from aselin.analysis.tracking import track_modes
@@ -290,6 +290,29 @@ def test_reversal_speed_is_the_hand_solution_over_stiffness_and_hinge(literature
 
     design = literature.with_values({"wing.GJ": gj, "control_surface.hinge": hinge})
     assert reversal_speed(design) == pytest.approx(reversal_speed_by_hand(design), rel=1e-9)
+
+
+@pytest.mark.parametrize(("elastic_axis", "hinge"), [(0.1, 0.6), (0.1, 0.8), (0.1, 0.9), (0.2, 0.6)])
+def test_reversal_exists_exactly_where_the_hand_solution_is_real(literature, elastic_axis, hinge):
+    """V^2 = a_c GJ / (rho c^2 s^2 (a_c b_w / 6 - a_w b_c / 8)): with the elastic axis at 10 %
+    chord and the hinge at 60-80 % the bracket is negative, the lift never reverses (None);
+    at 90 %, or with the axis at 20 %, it does, at the hand value."""
+    from aselin.analysis.static import reversal_speed
+
+    from .conftest import reversal_speed_by_hand
+
+    design = literature.with_values({"wing.elastic_axis": elastic_axis, "control_surface.hinge": hinge})
+    k = strip_coefficients(design.aero.lift_slope, elastic_axis, hinge)
+    if k.a_c * k.b_w / 6 - k.a_w * k.b_c / 8 < 0:
+        assert reversal_speed(design) is None
+    else:
+        assert reversal_speed(design) == pytest.approx(reversal_speed_by_hand(design), rel=1e-9)
+
+
+def test_the_flutter_sweep_reports_the_reversal_speed_by_hand(literature):
+    from .conftest import reversal_speed_by_hand
+
+    assert flutter_sweep(literature).reversal_speed == pytest.approx(reversal_speed_by_hand(literature), rel=1e-9)
 
 
 def test_a_sweep_that_starts_past_an_instability_reports_it_at_its_first_speed(binary):

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aselin.analysis.flutter import sweep_model, track_family
+from aselin.analysis.flutter import linearly_unstable, sweep_model, track_family
 from aselin.analysis.tracking import mac, track_modes
 from aselin.models.airspeed import AirspeedModel
 
@@ -128,16 +128,17 @@ def test_a_real_root_through_zero_is_divergence_not_flutter():
     assert tracked.parity[0] != tracked.parity[-1]
 
 
-def test_flutter_in_the_bracket_where_a_real_root_diverges():
+@pytest.mark.parametrize("w", [10.0, 0.5])
+def test_flutter_in_the_bracket_where_a_real_root_diverges(w):
     """The oscillator's damping vanishes at p = 0.33 and the real root crosses zero at 0.37, in
     one grid bracket: the determinant's sign changes there, yet the oscillator's crossing is
-    flutter and is found at its analytic place, w = 10 rad/s."""
-    matrix = _family(lambda p: _blocks(_oscillator(10.0 + 0 * p, 0.33 - p), (p - 0.37)[:, None, None]))
+    flutter and is found at its analytic place, j w (also for a mode below 1 rad/s)."""
+    matrix = _family(lambda p: _blocks(_oscillator(w + 0 * p, 0.33 - p), (p - 0.37)[:, None, None]))
     tracked = track_family(matrix, np.linspace(0.0, 1.0, 11))
     assert len(tracked.crossings) == 1
     where, root, _, becomes_unstable = tracked.crossings[0]
     assert where == pytest.approx(0.33, abs=1e-9)
-    assert root == pytest.approx(10j, abs=1e-7)
+    assert root == pytest.approx(1j * w, abs=1e-7)
     assert becomes_unstable
 
 
@@ -178,3 +179,23 @@ def test_inside_a_bracket_the_mode_is_told_by_its_shape_not_by_the_nearest_eigen
     assert where == pytest.approx(0.5, abs=1e-9)
     assert root == pytest.approx(15j, abs=1e-7)
     assert abs(tracked.eigenvalues[0, mode].imag) > 19.0  # oscillator 1: 20 rad/s at p = 0
+
+
+def test_linearly_unstable_counts_a_neutral_system():
+    """Unstable or neutral: an undamped oscillator (roots on the axis) is flagged, a damped one
+    not, and one with a root in the right half-plane is."""
+    assert linearly_unstable(_oscillator(np.array([10.0]), np.array([0.0]))[0])
+    assert not linearly_unstable(_oscillator(np.array([10.0]), np.array([0.02]))[0])
+    assert linearly_unstable(_oscillator(np.array([10.0]), np.array([-0.02]))[0])
+
+
+def test_track_modes_on_one_and_two_steps():
+    """One step: nothing to track (the identity). Two steps whose eigenpairs are the first's
+    reordered: the order undoes the reordering."""
+    lam, vec = np.linalg.eig(_crossing_oscillators().state_matrix(np.array([1.0])))
+    np.testing.assert_array_equal(track_modes(lam, vec), [np.arange(4)])
+    perm = np.array([2, 0, 3, 1])
+    two_lam = np.vstack([lam, lam[:, perm]])
+    two_vec = np.concatenate([vec, vec[:, :, perm]])
+    order = track_modes(two_lam, two_vec)
+    np.testing.assert_array_equal(two_lam[1, order[1]], two_lam[0, order[0]])
