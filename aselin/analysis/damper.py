@@ -10,7 +10,6 @@ root-finding on that curve and confirmed on the eigenvalues.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -20,9 +19,6 @@ from aselin.analysis.flutter import FlutterResult, flutter_sweep, speed_grid
 from aselin.design import Design, DesignError, check_design
 from aselin.errors import InputError
 from aselin.models.ase import ase_airspeed_model
-
-if TYPE_CHECKING:
-    pass
 
 __all__ = ["DamperResult", "critical_speed", "damper_design", "damper_grid", "default_dampers", "required_speed"]
 

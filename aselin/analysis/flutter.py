@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -24,9 +24,6 @@ from aselin.errors import AIRSPEED, check_speeds
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.ase import ase_airspeed_model
 from aselin.models.wing import wing_airspeed_model
-
-if TYPE_CHECKING:
-    pass
 
 __all__ = ["Crossing", "FlutterResult", "flutter_sweep", "sweep_model"]
 
