@@ -21,7 +21,18 @@ import numpy as np
 
 from aselin._console import INTERRUPTED
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
-from aselin.design import SECTIONS, Design, DesignError, load_design, parse_override
+from aselin.design import (
+    ACTUATOR_KINDS,
+    ACTUATOR_NAMES,
+    CLEARANCE_LABEL,
+    FREEPLAY_KINDS,
+    SECTIONS,
+    STAND_ALONE_KINDS,
+    Design,
+    DesignError,
+    load_design,
+    parse_override,
+)
 from aselin.errors import AIRSPEED, FLIGHT_SPEED, MAX_SPEEDS, MAX_SWEEP_POINTS, Bound, InputError, check_speeds
 from aselin.outputs import check_csv_target, check_report_dir, write_csv
 
@@ -76,9 +87,7 @@ def flutter_table(result: FlutterResult, design: Design, actuator: str | None = 
     elif actuator in (None, "spring"):
         model = f"3-DoF model, hinge spring k_beta = {cs.stiffness_per_span:g} N m/rad per m"
     else:
-        from aselin.plots.style import actuator_name
-
-        model = f"3-DoF model, surface driven by the {actuator_name(actuator)}"
+        model = f"3-DoF model, surface driven by the {ACTUATOR_NAMES.get(actuator, actuator)}"
     v_min = float(result.speed[0])
     flutter = _fmt(result.flutter_speed, "m/s")
     if result.flutter is not None:
@@ -98,8 +107,8 @@ def flutter_table(result: FlutterResult, design: Design, actuator: str | None = 
     if result.unstable_at_start:
         names = ", ".join(f"{p} ({result.mode_labels[p]})" for p in result.unstable_at_start)
         lines.append(f"  WARNING: unstable already at {v_min:g} m/s: mode {names}")
-    if design.envelope is not None:
-        lines.append(f"  1.15 V_D           {clearance_verdict(result, 1.15 * design.envelope.dive_speed)}")
+    if design.clearance_speed is not None:
+        lines.append(f"  {CLEARANCE_LABEL}           {clearance_verdict(result, design.clearance_speed)}")
     if result.crossings:
         lines += ["", "  crossings", "    speed [m/s]  frequency [Hz]  mode            kind"]
         for c in result.crossings:
@@ -228,7 +237,7 @@ def stiffness_table(result: StiffnessResult) -> str:
 def _cmd_stiffness(args: argparse.Namespace) -> int:
     from aselin.analysis.actuators import dynamic_stiffness
 
-    kinds = ("ema", "sha") if args.actuator == "both" else (args.actuator,)
+    kinds = STAND_ALONE_KINDS if args.actuator == "both" else (args.actuator,)
     result = dynamic_stiffness(_load(args), kinds)
     print(json.dumps(result.to_json()) if args.json else stiffness_table(result))
     return 0
@@ -236,14 +245,13 @@ def _cmd_stiffness(args: argparse.Namespace) -> int:
 
 def damper_table(result: DamperResult) -> str:
     """The damper curve and the minimum damper, for ``aselin damper``."""
-    from aselin.plots.damper import failure_label
 
     def speed(v: float) -> str:
         return f"none below {result.v_max:g} m/s" if not np.isfinite(v) else f"{v:.2f} m/s"
 
     lines = [
-        f"failed EMA, {failure_label(result)}: flutter speed against the hinge damper D",
-        f"  required (1.15 V_D)   {result.required_speed:.2f} m/s",
+        f"failed EMA, {result.failure_label}: flutter speed against the hinge damper D",
+        f"  required ({CLEARANCE_LABEL})   {result.required_speed:.2f} m/s",
         f"  no damper             {speed(result.undamped_flutter_speed)}",
     ]
     if result.achievable:
@@ -251,12 +259,12 @@ def damper_table(result: DamperResult) -> str:
         lines.append(
             f"  minimum damper        {result.min_damper:.4g} N m s/rad "
             f"(flutter {speed(result.min_damper_flutter_speed)}); "
-            f"eigenvalues stable up to 1.15 V_D: {'yes' if result.confirmed else 'NO'}{below}"
+            f"eigenvalues stable up to {CLEARANCE_LABEL}: {'yes' if result.confirmed else 'NO'}{below}"
         )
     else:
         lines.append(
             f"  NOT ACHIEVABLE: no damper up to {result.dampers[-1]:g} N m s/rad keeps the model flutter free up to "
-            f"1.15 V_D; the best flutter speed reached is {speed(result.best_speed)}"
+            f"{CLEARANCE_LABEL}; the best flutter speed reached is {speed(result.best_speed)}"
         )
     shape = "monotonic" if result.monotonic else "not monotonic"
     low_d, low_v = result.lowest
@@ -435,7 +443,7 @@ def _add_actuator_argument(parser: argparse.ArgumentParser, *, failed: bool = Tr
     """--actuator; ``failed``: the failed EMA too (not where freeplay is modelled)."""
     parser.add_argument(
         "--actuator",
-        choices=["spring", "ema", "sha", *(["ema-failed"] if failed else [])],
+        choices=ACTUATOR_KINDS if failed else FREEPLAY_KINDS,
         help="what holds the surface (default: [hinge] actuator)",
     )
 
@@ -569,7 +577,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("stiffness", help="dynamic stiffness S(jw) of the EMA and/or SHA")
     _add_design_arguments(p, sweep_flags=False)
-    p.add_argument("--actuator", choices=["ema", "sha", "both"], default="both")
+    p.add_argument("--actuator", choices=[*STAND_ALONE_KINDS, "both"], default="both")
     p.add_argument("--json", action="store_true", help="print only JSON on stdout")
     p.set_defaults(run=_cmd_stiffness)
 

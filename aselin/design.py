@@ -17,7 +17,7 @@ import typing
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -32,6 +32,14 @@ from aselin.errors import (
 )
 
 __all__ = [
+    "ACTUATOR_KINDS",
+    "ACTUATOR_NAMES",
+    "CLEARANCE_FACTOR",
+    "CLEARANCE_LABEL",
+    "FREEPLAY_KINDS",
+    "KIND_SECTIONS",
+    "STAND_ALONE_KINDS",
+    "ActuatorKind",
     "Aero",
     "ControlSurface",
     "Design",
@@ -47,6 +55,8 @@ __all__ = [
     "Sha",
     "Sweep",
     "Wing",
+    "failure_label",
+    "freeplay_hinge",
     "load_design",
     "parse_override",
 ]
@@ -59,6 +69,50 @@ class DesignError(InputError):
     (``"wing.chord"``) or ``None`` for a whole-file problem, ``source`` the file (and
     override) the value came from, filled in by the loader.
     """
+
+
+# --- what can hold the control surface --------------------------------------------------
+
+ActuatorKind = Literal["spring", "ema", "sha", "ema-failed"]
+# Every hinge the surface can have: the literature spring, the EMA, the SHA, the EMA after a failure.
+ACTUATOR_KINDS: tuple[ActuatorKind, ...] = ("spring", "ema", "sha", "ema-failed")
+# The actuators that have a stand-alone (bench) model: loops, steps, dynamic stiffness.
+STAND_ALONE_KINDS: tuple[ActuatorKind, ...] = ("ema", "sha")
+# The hinges that have a freeplay model (the failed EMA's back-driven train has none).
+FREEPLAY_KINDS: tuple[ActuatorKind, ...] = ("spring", "ema", "sha")
+# The design sections each kind needs besides [control_surface].
+KIND_SECTIONS: dict[str, tuple[str, ...]] = {
+    "spring": (),
+    "ema": ("ema",),
+    "sha": ("sha",),
+    "ema-failed": ("ema", "failure"),
+}
+# One display name per kind, for text and figures alike.
+ACTUATOR_NAMES: dict[str, str] = {
+    "spring": "spring (literature)",
+    "ema": "EMA",
+    "sha": "SHA",
+    "ema-failed": "failed EMA",
+}
+
+# The flutter clearance: free of flutter up to 15 % above the dive speed (CS-25.629).
+CLEARANCE_FACTOR = 1.15
+CLEARANCE_LABEL = "1.15 V_D"
+
+
+def failure_label(mode: str, short_circuit: bool) -> str:
+    """'motor off, windings open', 'motor off, windings shorted' or 'declutched'."""
+    if mode == "declutched":
+        return "declutched"
+    return f"motor off, windings {'shorted' if short_circuit else 'open'}"
+
+
+def freeplay_hinge(design: Design, actuator: str | None = None) -> str:
+    """``actuator`` (default: the design's), checked to be a hinge with a freeplay model."""
+    kind = design.actuator if actuator is None else actuator
+    if kind in ACTUATOR_KINDS and kind not in FREEPLAY_KINDS:
+        raise DesignError("hinge.actuator", f"got {kind!r}, expected 'spring', 'ema' or 'sha': no freeplay model")
+    return kind
 
 
 # --- field checks ---------------------------------------------------------------------
@@ -94,7 +148,7 @@ def chord_fraction(value: float) -> str | None:
     return None if 0 < value < 1 else "a fraction of the chord strictly between 0 and 1"
 
 
-def one_of(*choices: str) -> Callable[[str], str | None]:
+def choice_of(*choices: str) -> Callable[[str], str | None]:
     def check(value: str) -> str | None:
         return None if value in choices else "one of " + ", ".join(f"'{c}'" for c in choices)
 
@@ -280,7 +334,7 @@ class Ema(_Section):
         "N m s/rad", "damping c_t across the drive train at the output", span(1e-3, 1e7)
     )
     current_loop: str = _spec(
-        "-", "'ideal', or 'first-order' of bandwidth current_bandwidth_hz", one_of("ideal", "first-order")
+        "-", "'ideal', or 'first-order' of bandwidth current_bandwidth_hz", choice_of("ideal", "first-order")
     )
     current_limit: float = _spec("A", "current (torque) limit, for the nonlinear simulation", span(1e-3, 1e4))
     speed_limit: float = _spec("rad/s", "motor speed limit, for the nonlinear simulation", span(1e-2, 1e5))
@@ -329,7 +383,7 @@ class Hinge(_Section):
         "-",
         "'spring' (the literature hinge of [control_surface]), 'ema', 'sha', or 'ema-failed' (the EMA after a "
         "failure, as [failure] describes it)",
-        one_of("spring", "ema", "sha", "ema-failed"),
+        choice_of(*ACTUATOR_KINDS),
     )
 
 
@@ -340,8 +394,13 @@ class Envelope(_Section):
     dive_speed: float = _spec(
         "m/s",
         "design dive speed V_D (equivalent airspeed at the design density)",
-        positive(SPEED_OF_SOUND / 1.15, "1.15 V_D must stay below the speed of sound, 340 m/s"),
+        positive(SPEED_OF_SOUND / CLEARANCE_FACTOR, f"{CLEARANCE_LABEL} must stay below the speed of sound, 340 m/s"),
     )
+
+    @property
+    def clearance_speed(self) -> float:
+        """1.15 V_D [m/s]: the speed up to which the wing must be free of flutter."""
+        return CLEARANCE_FACTOR * self.dive_speed
 
 
 @dataclass(frozen=True)
@@ -392,7 +451,7 @@ class Failure(_Section):
         "-",
         "'motor-off' (the drive train stays connected and is back-driven) or 'declutched' (a fail-safe clutch "
         "has disconnected it: the surface is free but for the damper)",
-        one_of("motor-off", "declutched"),
+        choice_of("motor-off", "declutched"),
     )
     damper: float = _spec(
         "N m s/rad",
@@ -458,7 +517,7 @@ class Design:
             if cs is None:
                 raise DesignError("hinge", "expected a [control_surface] too: [hinge] says what holds it")
             kind = self.hinge.actuator
-            for needed in {"spring": (), "ema-failed": ("ema", "failure")}.get(kind, (kind,)):
+            for needed in KIND_SECTIONS[kind]:
                 if getattr(self, needed) is None:
                     raise DesignError("hinge.actuator", f"got '{kind}', expected a [{needed}] section to describe it")
         if cs is None:
@@ -482,6 +541,11 @@ class Design:
         if self.control_surface is None:
             return None
         return "spring" if self.hinge is None else self.hinge.actuator
+
+    @property
+    def clearance_speed(self) -> float | None:
+        """1.15 V_D [m/s], or None without an [envelope]."""
+        return None if self.envelope is None else self.envelope.clearance_speed
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """The design as the nested tables of a design file (absent sections left out)."""

@@ -37,7 +37,7 @@ from aselin.design import Design
 from aselin.outputs import write_report_dir
 from aselin.plots.actuators import plot_loop_bode, plot_stiffness
 from aselin.plots.actuators import plot_root_locus as plot_root_locus_of
-from aselin.plots.damper import failure_label, plot_damper
+from aselin.plots.damper import plot_damper
 from aselin.plots.flutter import (
     plot_actuator_comparison,
     plot_real_part,
@@ -961,7 +961,7 @@ def _failure_section(design: Design, out: Path, progress: Callable[[str], None])
             shape += f"; lowest {_speed(low_v)} m/s at D = {low_d:.4g} N m s/rad (worse than none)"
         minimum = "not achievable" if r.min_damper is None else f"{r.min_damper:.4g}"
         rows.append(
-            f"<tr><td>{html.escape(failure_label(r))}{' (sized for)' if (mode, short) == sized else ''}</td>"
+            f"<tr><td>{html.escape(r.failure_label)}{' (sized for)' if (mode, short) == sized else ''}</td>"
             f"<td>{html.escape(holds)}</td><td>{html.escape(why)}</td><td>{_speed(r.undamped_flutter_speed)}</td>"
             f"<td>{minimum}</td><td>{_speed(r.min_damper_flutter_speed)}</td><td>{html.escape(shape)}</td></tr>"
         )
@@ -1011,7 +1011,7 @@ def _failure_section(design: Design, out: Path, progress: Callable[[str], None])
             for d, ratio in zip(dampers, FAILURE_DAMPER_RATIOS, strict=True)
         ]
         section.add_figure(
-            plot_beta_panels(responses, labels, title=f"Failed EMA ({failure_label(design_result)}), design gust")[0],
+            plot_beta_panels(responses, labels, title=f"Failed EMA ({design_result.failure_label}), design gust")[0],
             out,
             "fig_4_50_failure_gust_beta.png",
             "Seed figs. 4.50–4.54: control rotation after the design gust with the EMA failed, for dampers of "

@@ -130,9 +130,9 @@ def test_axis_crossings_are_every_change_of_stability_in_the_gain(baseline, actu
     """Against brute force on a fine grid of N: at 38.6 m/s the EMA's stable and unstable
     branches are 0.011 apart in N, closer than the 100-point grid the DF once used."""
     free = ase_airspeed_model(baseline, actuator, contact=0.0)
-    held = ase_airspeed_model(baseline, actuator, contact=1.0)
+    closed = ase_airspeed_model(baseline, actuator, contact=1.0)
     for speed in (38.586, 56.0, 75.0):
-        a0, a1 = free.state_matrix(speed), held.state_matrix(speed)
+        a0, a1 = free.state_matrix(speed), closed.state_matrix(speed)
         crossings = axis_crossings(a0, a1)
         grid = np.linspace(1e-5, 1 - 1e-5, 4000)
         counts = np.array([_unstable_count((1 - n) * a0 + n * a1) for n in grid])

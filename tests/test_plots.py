@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from aselin import flutter_sweep
 from aselin.plots.flutter import plot_actuator_comparison, plot_vg
-from aselin.plots.style import ACTUATORS, CASE_COLORS, MODE_COLORS, WING_MODE_COLORS, mode_color
+from aselin.plots.style import ACTUATOR_STYLES, CASE_COLORS, MODE_COLORS, WING_MODE_COLORS, actuator_name, mode_color
 
 LABELS = st.lists(st.sampled_from(["bending", "torsion", "control", "actuator"]), min_size=1, max_size=6)
 
@@ -26,7 +26,7 @@ def test_every_mode_of_a_model_has_its_own_colour(labels):
 
 
 def test_case_colours_are_no_actuators_or_wing_modes():
-    actuator_colors = {color for color, _ in ACTUATORS.values()}
+    actuator_colors = set(ACTUATOR_STYLES.values())
     assert not actuator_colors & set(CASE_COLORS)
     assert not set(WING_MODE_COLORS.values()) & set(MODE_COLORS)
 
@@ -54,8 +54,8 @@ def test_actuator_comparison_colours_by_actuator_and_leaves_out_real_roots(basel
     }
     plt.close("all")
     for kind, result in sweeps:
-        name = f"{ACTUATORS[kind][1]}: flutter {result.flutter_speed:.1f} m/s"
-        assert legend[name] == ACTUATORS[kind][0]
+        name = f"{actuator_name(kind)}: flutter {result.flutter_speed:.1f} m/s"
+        assert legend[name] == ACTUATOR_STYLES[kind]
     # past divergence the bending root is real (damping ratio +-1): no line reaches -1
     drawn = np.concatenate([np.asarray(line.get_ydata(), dtype=float) for line in ax.get_lines()])
     assert np.nanmin(drawn) > -0.99

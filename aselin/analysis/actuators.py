@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from aselin.analysis.loops import design_loops, loop_models, surface_inertia
-from aselin.design import Design, check_design
+from aselin.design import STAND_ALONE_KINDS, Design, check_design
 from aselin.errors import MAX_SAMPLES, POSITIVE_TIME, InputError, one_of
 from aselin.models.actuator import actuator_lti, attach_inertia
 from aselin.models.ema import ema_drive, rigid_variant
@@ -26,6 +26,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "FREQUENCY_HZ",
+    "RIGID_EMA_LABEL",
     "LoopResponse",
     "RootLocus",
     "StepResponse",
@@ -40,6 +41,7 @@ __all__ = [
 MAX_FREQUENCIES = 100_000  # points of one frequency response
 FREQUENCY_HZ = np.logspace(-2, 3, 501)  # default grid of the stiffness and Bode plots [Hz]
 Kind = Literal["ema", "sha"]
+RIGID_EMA_LABEL = "ema without mechanical mode"  # the EMA with its drive train made rigid (seed fig. 3.19)
 
 
 def _kinds(actuators: object) -> None:
@@ -47,7 +49,7 @@ def _kinds(actuators: object) -> None:
     if isinstance(actuators, str) or not isinstance(actuators, tuple | list) or not actuators:
         raise InputError("actuators", f"got {actuators!r}, expected a tuple of 'ema' and/or 'sha'")
     for kind in actuators:
-        one_of("actuators", kind, ("ema", "sha"))
+        one_of("actuators", kind, STAND_ALONE_KINDS)
 
 
 def _grid(frequency_hz: ArrayLike | None) -> np.ndarray:
@@ -118,7 +120,7 @@ def dynamic_stiffness(
         labels.append(kind)
         curves.append(stiffness_of(actuator_lti(design, kind), f))
         if kind == "ema" and with_rigid_ema:
-            labels.append("ema without mechanical mode")
+            labels.append(RIGID_EMA_LABEL)
             curves.append(stiffness_of(actuator_lti(design, "ema", rigid=True), f))
     return StiffnessResult(frequency_hz=f, labels=tuple(labels), stiffness=np.array(curves))
 
@@ -174,7 +176,7 @@ def step_responses(
         sys = loaded_actuator(design, kind, rigid=rigid)
         column = sys.input_labels.index(input_name)
         response = control.step_response(sys[0, column], t)
-        labels.append(f"{kind} without mechanical mode" if rigid else kind)
+        labels.append(RIGID_EMA_LABEL if rigid else kind)
         curves.append(np.asarray(response.outputs).ravel())
     return StepResponse(t=t, labels=tuple(labels), beta=np.array(curves), input_name=input_name)
 

@@ -15,26 +15,23 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
-from aselin.analysis.flutter import FlutterResult, flutter_sweep, speed_grid
-from aselin.design import Design, DesignError, check_design
+from aselin.analysis.flutter import NEUTRAL, FlutterResult, flutter_sweep, speed_grid
+from aselin.design import CLEARANCE_LABEL, Design, DesignError, check_design, failure_label
 from aselin.errors import InputError
 from aselin.models.ase import ase_airspeed_model
 
 __all__ = ["DamperResult", "critical_speed", "damper_design", "damper_grid", "default_dampers", "required_speed"]
 
 FAILED = "ema-failed"
-# A mode counts as unstable above this damping ratio below zero: the free surface's rigid
-# rotation sits exactly on the axis at V = 0 (see aselin.analysis.flutter.NEUTRAL).
-NEUTRAL = 1e-10
 MAX_DAMPERS = 1_000  # points of one damper curve (a flutter sweep each)
 DETAIL = 24  # samples of the curve between the grid points around the minimum damper
 
 
 def required_speed(design: Design) -> float:
     """1.15 V_D [m/s], the flutter clearance."""
-    if design.envelope is None:
-        raise DesignError("envelope", "missing, expected a table: the damper is sized to 1.15 V_D")
-    return 1.15 * design.envelope.dive_speed
+    if design.clearance_speed is None:
+        raise DesignError("envelope", f"missing, expected a table: the damper is sized to {CLEARANCE_LABEL}")
+    return design.clearance_speed
 
 
 def default_dampers(n: int = 41) -> np.ndarray:
@@ -95,6 +92,11 @@ class DamperResult:
     @property
     def achievable(self) -> bool:
         return self.min_damper is not None
+
+    @property
+    def failure_label(self) -> str:
+        """'motor off, windings open', 'motor off, windings shorted' or 'declutched'."""
+        return failure_label(self.mode, self.short_circuit)
 
     @property
     def best_speed(self) -> float:

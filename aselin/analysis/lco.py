@@ -28,7 +28,7 @@ import scipy.linalg
 from numpy.typing import ArrayLike
 
 from aselin.analysis.flutter import flutter_sweep, linearly_unstable
-from aselin.design import Design, DesignError, check_design
+from aselin.design import Design, DesignError, check_design, freeplay_hinge
 from aselin.errors import check_speeds
 from aselin.models.ase import ase_airspeed_model
 from aselin.models.freeplay import gain_amplitude
@@ -46,7 +46,7 @@ __all__ = [
     "link_branches",
 ]
 
-NEUTRAL = 1e-11  # |Re lambda| / |lambda| below which a root of A(V, N*) is on the imaginary axis
+ON_AXIS = 1e-11  # |Re lambda| / |lambda| below which a root of A(V, N*) is on the imaginary axis
 NEWTON_STEPS = 5  # at most, from a gain of the pencil onto the axis (two or three are enough)
 
 
@@ -236,7 +236,7 @@ def _polish(a0: np.ndarray, b: np.ndarray, gain: float) -> tuple[float, complex,
         target = lam[k]
         y, x = left[:, k], right[:, k]
         slope = (y.conj() @ b @ x) / (y.conj() @ x)  # d lambda / dN, first-order perturbation
-        if abs(target.real) <= NEUTRAL * abs(target) or slope.real == 0.0 or step == NEWTON_STEPS - 1:
+        if abs(target.real) <= ON_AXIS * abs(target) or slope.real == 0.0 or step == NEWTON_STEPS - 1:
             break
         gain -= target.real / slope.real
     if abs(target.real) > 1e-8 * abs(target):
@@ -262,22 +262,20 @@ def lco_analysis(design: Design, *, actuator: str | None = None, speeds: ArrayLi
     check_design(design)
     if design.control_surface is None:
         raise DesignError("control_surface", "missing, expected a table: the freeplay is at its hinge")
-    kind = design.actuator if actuator is None else actuator
-    if kind == "ema-failed":
-        raise DesignError("hinge.actuator", "got 'ema-failed', expected 'spring', 'ema' or 'sha': no freeplay model")
+    kind = freeplay_hinge(design, actuator)
     gap_deg = 0.0 if design.freeplay is None else design.freeplay.gap_deg
     free = ase_airspeed_model(design, kind, contact=0.0)
-    held = ase_airspeed_model(design, kind, contact=1.0)
+    closed = ase_airspeed_model(design, kind, contact=1.0)
     linear = flutter_sweep(design, actuator=kind).flutter_speed
     v = default_speeds(design, linear) if speeds is None else np.unique(check_speeds("speeds", speeds))
     points: list[LcoPoint] = []
     unstable: list[float] = []
     delta_deg = gap_deg / 2
     for speed in v:
-        if linearly_unstable(held.state_matrix(speed)):
+        if linearly_unstable(closed.state_matrix(speed)):
             unstable.append(float(speed))
             continue
-        for gain, root, mode, destabilising in axis_crossings(free.state_matrix(speed), held.state_matrix(speed)):
+        for gain, root, mode, destabilising in axis_crossings(free.state_matrix(speed), closed.state_matrix(speed)):
             ratio = gain_amplitude(gain)
             points.append(
                 LcoPoint(

@@ -17,15 +17,13 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from aselin.design import Design, DesignError, check_design
+from aselin.design import ACTUATOR_KINDS, KIND_SECTIONS, Design, DesignError, check_design
 from aselin.errors import InputError
 from aselin.models.actuator import NODE_INPUTS, static_gain, through_freeplay
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.wing import OUTPUTS, wing_airspeed_model, wing_lti
 
-__all__ = ["ACTUATORS", "AseParts", "ase_airspeed_model", "ase_lti", "ase_parts"]
-
-ACTUATORS = ("spring", "ema", "sha", "ema-failed")
+__all__ = ["AseParts", "ase_airspeed_model", "ase_lti", "ase_parts"]
 
 
 @dataclass(frozen=True)
@@ -63,9 +61,9 @@ def ase_parts(design: Design, actuator: str | None = None, *, held: tuple[int, i
     if design.control_surface is None:
         raise DesignError("control_surface", "missing, expected a table: an actuator needs a surface to hold")
     kind = design.actuator if actuator is None else actuator
-    if kind not in ACTUATORS:
-        raise InputError("actuator", f"got {kind!r}, expected one of {', '.join(ACTUATORS)}")
-    for needed in {"spring": (), "ema-failed": ("ema", "failure")}.get(kind, (kind,)):
+    if kind not in ACTUATOR_KINDS:
+        raise InputError("actuator", f"got {kind!r}, expected one of {', '.join(ACTUATOR_KINDS)}")
+    for needed in KIND_SECTIONS[kind]:
         if getattr(design, needed) is None:
             raise DesignError(needed, f"missing, expected a table: the {kind} hinge needs it")
     if held is not None and kind != "ema":

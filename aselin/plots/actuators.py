@@ -9,7 +9,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from aselin.plots.style import ACTUATORS, actuator_color, actuator_name, axes_or_new, case_color, finish
+from aselin.plots.style import ACTUATOR_STYLES, actuator_color, actuator_name, axes_or_new, case_color, finish
 
 if TYPE_CHECKING:
     from aselin.analysis.actuators import LoopResponse, RootLocus, StepResponse, StiffnessResult
@@ -49,16 +49,16 @@ def plot_stiffness(
         value = 1.0 / s if compliance else s
         base, _, variant = label.partition(", ")
         style = "-"
-        if label in ACTUATORS:
+        if label in ACTUATOR_STYLES:
             color, name = actuator_color(label), actuator_name(label)
-        elif by_actuator and base in ACTUATORS:
+        elif by_actuator and base in ACTUATOR_STYLES:
             variants[base] = variants.get(base, 0) + 1
             color, name = actuator_color(base), f"{actuator_name(base)}, {variant}"
             style = variant_styles[(variants[base] - 1) % len(variant_styles)]
         else:  # colours that no actuator uses, so the report's actuator colours keep their meaning
             color = case_color(others)
             others += 1
-            name = f"{actuator_name(base)}, {variant}" if base in ACTUATORS and variant else label
+            name = f"{actuator_name(base)}, {variant}" if base in ACTUATOR_STYLES and variant else label
         axes[0].loglog(f, np.abs(value), color=color, ls=style, label=name)
         axes[1].semilogx(f, np.degrees(np.angle(value)), color=color, ls=style)
     for name, freq in (marks or {}).items():

@@ -9,17 +9,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
+from aselin.design import CLEARANCE_LABEL
 from aselin.plots.style import case_color, finish
 
 if TYPE_CHECKING:
     from aselin.analysis.damper import DamperResult
-
-
-def failure_label(result: DamperResult) -> str:
-    """'motor off, windings open', 'motor off, windings shorted' or 'declutched'."""
-    if result.mode == "declutched":
-        return "declutched"
-    return f"motor off, windings {'shorted' if result.short_circuit else 'open'}"
 
 
 def plot_damper(
@@ -41,7 +35,7 @@ def plot_damper(
     mins = [r.min_damper for r in results if r.min_damper]
     for ax in axes:
         for k, r in enumerate(results):
-            label = labels[k] if labels else failure_label(r)
+            label = labels[k] if labels else r.failure_label
             # the grid and, between the points that bracket the minimum, the finer samples
             d = np.concatenate([r.dampers, r.detail_dampers])
             order = np.argsort(d, kind="stable")
@@ -57,7 +51,7 @@ def plot_damper(
                     ms=9,
                     label=f"minimum damper {r.min_damper:.4g} N m s/rad",
                 )
-        ax.axhline(required, color="black", ls="--", lw=1.0, label=f"1.15 V_D = {required:.2f} m/s")
+        ax.axhline(required, color="black", ls="--", lw=1.0, label=f"{CLEARANCE_LABEL} = {required:.2f} m/s")
         ax.axhline(v_top, color="0.6", ls=":", lw=0.8)
         ax.set_xscale("symlog", linthresh=1.0)
         ax.set_xlim(left=0.0)

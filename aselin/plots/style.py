@@ -6,6 +6,9 @@ import matplotlib.pyplot as plt
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from aselin.analysis.actuators import RIGID_EMA_LABEL
+from aselin.design import ACTUATOR_NAMES
+
 # One colour per physical mode in every V-g, V-f and root-locus figure, whatever the model (the
 # binary wing, the wing with a spring, with an EMA or an SHA); the actuator's own modes (current
 # loop, drive train, valve) take the others in turn.
@@ -27,7 +30,7 @@ def mode_color(labels: tuple[str, ...], index: int) -> str:
 
 
 # Lines that are cases of one actuator (speeds, gaps, dampers, amplitudes) take these colours,
-# none of which is an actuator's (ACTUATORS below), so that blue always reads "EMA".
+# none of which is an actuator's (ACTUATOR_STYLES below), so that blue always reads "EMA".
 CASE_COLORS = ("tab:orange", "tab:brown", "tab:olive", "tab:pink", "tab:gray")
 
 
@@ -51,19 +54,20 @@ def finish(ax: Axes, xlabel: str, ylabel: str, title: str | None = None) -> None
     ax.grid(True, alpha=0.3)
 
 
-# One colour and one display name per actuator across the whole report.
-ACTUATORS = {
-    "spring": ("tab:green", "spring (literature)"),
-    "ema": ("tab:blue", "EMA"),
-    "ema without mechanical mode": ("tab:cyan", "EMA, rigid drive train"),
-    "sha": ("tab:red", "SHA"),
-    "ema-failed": ("tab:purple", "failed EMA"),
+# One colour per actuator across the whole report; the display names are the design's.
+ACTUATOR_STYLES = {
+    "spring": "tab:green",
+    "ema": "tab:blue",
+    RIGID_EMA_LABEL: "tab:cyan",
+    "sha": "tab:red",
+    "ema-failed": "tab:purple",
 }
+_NAMES = {**ACTUATOR_NAMES, RIGID_EMA_LABEL: "EMA, rigid drive train"}
 
 
 def actuator_color(label: str) -> str:
-    return ACTUATORS.get(label, ("tab:gray", label))[0]
+    return ACTUATOR_STYLES.get(label, "tab:gray")
 
 
 def actuator_name(label: str) -> str:
-    return ACTUATORS.get(label, ("tab:gray", label))[1]
+    return _NAMES.get(label, label)

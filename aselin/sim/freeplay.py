@@ -22,7 +22,7 @@ import scipy.linalg
 from scipy.optimize import brentq
 
 from aselin.analysis.gust import SIGNALS, Peaks, history_csv, history_json
-from aselin.design import Design, DesignError, Gust, check_design
+from aselin.design import Design, DesignError, Gust, check_design, freeplay_hinge
 from aselin.errors import AIRSPEED, POSITIVE_TIME, Bound, InputError, check_finite_response, check_samples
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.ase import ase_airspeed_model, ase_parts, far_side_map
@@ -181,11 +181,11 @@ class _Pieces:
         self.delta = design.freeplay.half_gap
         self.saturate = saturate and kind == "ema"
         self._models: dict[tuple[float, tuple[int, int] | None], AirspeedModel] = {}
-        held = self.model((GAP, 0, 0))
+        open_gap = self.model((GAP, 0, 0))
         parts = ase_parts(design, kind)
-        self.n = held.n_states
+        self.n = open_gap.n_states
         nw = self.n - parts.drive.nstates
-        beta_row = held.c[held.outputs.index("beta")]
+        beta_row = open_gap.c[open_gap.outputs.index("beta")]
         self.g = np.concatenate([np.zeros(nw), far_side_map(design, parts)[0]]) - beta_row  # Delta = g . x
         self.gz = np.concatenate([self.g, np.zeros(EXTRA)])
         if self.saturate:
@@ -195,8 +195,8 @@ class _Pieces:
         fp, sp, cur = region
         # The EMA's models always carry the raw commands, so that their use of the limits is
         # measured even when they are not applied.
-        held = (sp, cur) if self.saturate else (0, 0) if self.kind == "ema" else None
-        key = (0.0 if fp == GAP else 1.0, held)
+        saturation = (sp, cur) if self.saturate else (0, 0) if self.kind == "ema" else None
+        key = (0.0 if fp == GAP else 1.0, saturation)
         if key not in self._models:
             self._models[key] = ase_airspeed_model(
                 self.design, self.kind, contact=key[0], offset_input=True, held=key[1]
@@ -253,12 +253,12 @@ class _Pieces:
         if not self.saturate:
             return (fp, 0, 0)
 
-        def held(region: Region, name: str) -> int:
+        def held_state(region: Region, name: str) -> int:
             raw, limit = float(self.output(region, name, command_amplitude) @ z), self.limits[name]
             return 1 if raw > limit else -1 if raw < -limit else 0
 
-        sp = held((fp, 0, 0), "omega_cmd_raw")
-        return (fp, sp, held((fp, sp, 0), "i_cmd_raw"))
+        sp = held_state((fp, 0, 0), "omega_cmd_raw")
+        return (fp, sp, held_state((fp, sp, 0), "i_cmd_raw"))
 
 
 def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in one piece
@@ -294,9 +294,7 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
     fp = design.freeplay
     if fp is None or fp.gap_deg <= 0:
         raise DesignError("freeplay.gap_deg", "expected a gap > 0 for the nonlinear simulation")
-    kind = design.actuator if actuator is None else actuator
-    if kind == "ema-failed":
-        raise DesignError("hinge.actuator", "got 'ema-failed', expected 'spring', 'ema' or 'sha': no freeplay model")
+    kind = freeplay_hinge(design, actuator)
     speed = AIRSPEED.validate("speed", speed)
     if not isinstance(saturate, bool):
         raise InputError("saturate", f"got {saturate!r}, expected true or false")
