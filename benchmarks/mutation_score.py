@@ -2,7 +2,10 @@
 
 Reads what ``mutmut run`` left in ``mutants/`` (its per-module ``.meta`` files). A mutant counts
 as killed when a test failed (or timed out) with it; one that no test runs ("no tests") counts
-as a survivor, since nothing would catch that bug either. Equivalent mutants (the same
+as a survivor, since nothing would catch that bug either, unless mutmut's own record
+(``mutants/mutmut-stats.json``) now names tests that reach its function: that mark is left from
+an earlier run and the mutant counts as not checked (a sampled run leaves such marks on the
+mutants it did not draw). Equivalent mutants (the same
 behaviour, such as a tolerance changed within its slack) are listed in
 ``benchmarks/mutation_equivalent.txt`` with the reason, one ``name  # reason`` per line, and
 left out of the score. Prints Markdown.
@@ -34,8 +37,18 @@ def _equivalent() -> dict[str, str]:
     return out
 
 
+def _reached() -> set[str]:
+    """The functions (mutmut's mangled names) that some test reaches, from mutmut's last stats run."""
+    path = ROOT / "mutants" / "mutmut-stats.json"
+    if not path.exists():
+        return set()
+    tests = json.loads(path.read_text(encoding="utf-8")).get("tests_by_mangled_function_name", {})
+    return {name for name, names in tests.items() if names}
+
+
 def _tally(metas: list[Path], equivalent: dict[str, str]):
     """(counts per module, survivors per module, listed equivalents that a test killed)."""
+    reached = _reached()
     counts: dict[str, Counter] = defaultdict(Counter)
     survivors: dict[str, list[str]] = defaultdict(list)
     stale: list[str] = []
@@ -43,6 +56,8 @@ def _tally(metas: list[Path], equivalent: dict[str, str]):
         module = str(meta.relative_to(ROOT / "mutants")).removesuffix(".meta")
         for name, code in json.loads(meta.read_text(encoding="utf-8"))["exit_code_by_key"].items():
             status = status_by_exit_code[code]
+            if status == "no tests" and name.partition("__mutmut_")[0] in reached:
+                status = "not checked"
             if status in KILLED:
                 counts[module]["killed"] += 1
                 if name in equivalent:

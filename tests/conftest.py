@@ -6,6 +6,10 @@ import os
 from pathlib import Path
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+# One BLAS thread per test worker, as `make test` sets it: aselin's matrices are small, and two
+# workers each spinning a multi-threaded BLAS on 2 cores ran the suite five times slower (516 s
+# against about 100 s, measured). Set before numpy loads OpenBLAS; the environment overrides.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import matplotlib
 

@@ -13,7 +13,7 @@ from aselin.analysis.actuators import dynamic_stiffness, loaded_actuator, step_r
 from aselin.analysis.loops import design_loops
 from aselin.errors import InputError
 from aselin.models.actuator import NODE_INPUTS, actuator_lti, close_output_node, static_gain
-from aselin.models.ase import ase_lti
+from aselin.models.ase import ase_airspeed_model, ase_lti
 from aselin.models.ema import ema_drive, ema_mechanics, rigid_variant
 from aselin.models.sha import oil_column_stiffness
 
@@ -288,3 +288,55 @@ def test_models_name_their_states_and_outputs(baseline):
     np.testing.assert_array_equal(
         sys.C[sys.output_labels.index("x_v")], np.eye(sys.nstates)[sys.state_labels.index("sha_x_v")]
     )
+
+
+def test_energy_weights_and_far_side_by_hand(baseline):
+    """The drive's energy weights (mode labels) are its strain energy k_t/N^2 on the motor angle and
+    the rotor's kinetic energy J_m on the motor speed; the SHA's is the oil column on y_oil. The
+    far side of a hinge freeplay is the reduction's output for the EMA, (y_oil, K_q x_v / (A r))
+    for the SHA and the ground for the spring."""
+    from aselin.models.ase import ase_parts, far_side_map
+    from aselin.models.sha import oil_column_stiffness
+
+    ema, sha = baseline.ema, baseline.sha
+    parts = ase_parts(baseline, "ema")
+    labels = parts.drive.state_labels
+    theta, omega = (next(i for i, x in enumerate(labels) if x.endswith(s)) for s in ("theta_m", "omega_m"))
+    expected = np.zeros(len(labels))
+    expected[theta] = ema.transmission_stiffness / ema.reduction**2
+    expected[omega] = ema.rotor_inertia
+    np.testing.assert_array_equal(parts.energy_weights, expected)
+    far = far_side_map(baseline, parts)
+    assert far[0, theta] == 1 / ema.reduction and far[1, omega] == 1 / ema.reduction
+    assert np.count_nonzero(far) == 2
+
+    failed = ase_parts(baseline.with_values({"failure.mode": "motor-off"}), "ema-failed")  # the train back-driven
+    labels = failed.drive.state_labels
+    theta, omega = (next(i for i, x in enumerate(labels) if x.endswith(s)) for s in ("theta_m", "omega_m"))
+    assert failed.energy_weights[theta] == ema.transmission_stiffness / ema.reduction**2
+    assert failed.energy_weights[omega] == ema.rotor_inertia
+    assert np.count_nonzero(failed.energy_weights) == 2
+
+    parts = ase_parts(baseline, "sha")
+    labels = parts.drive.state_labels
+    np.testing.assert_array_equal(parts.energy_weights, [oil_column_stiffness(sha) * (x == "y_oil") for x in labels])
+    far = far_side_map(baseline, parts)
+    assert far[0, labels.index("y_oil")] == 1.0
+    assert far[1, labels.index("x_v")] == pytest.approx(sha.flow_gain / (sha.piston_area * sha.horn_arm), rel=1e-15)
+    assert np.count_nonzero(far) == 2
+    assert not np.any(far_side_map(baseline, ase_parts(baseline, "spring")))
+
+
+def test_an_ideal_current_loop_delivers_its_command(baseline):
+    """With the current loop ideal the winding current is its command, i = i*: on the wing the
+    ASE model's outputs i and i_cmd are the same row, and the bare mechanics pass i_cmd straight
+    to i (the first-order loop lags it instead: i is a state there)."""
+    ideal = baseline.with_values({"ema.current_loop": "ideal"})
+    model = ase_airspeed_model(ideal, "ema")
+    i, i_cmd = model.outputs.index("i"), model.outputs.index("i_cmd")
+    np.testing.assert_array_equal(model.c[i], model.c[i_cmd])
+    np.testing.assert_array_equal(model.d[i], model.d[i_cmd])
+    mech = ema_mechanics(ideal.ema)
+    np.testing.assert_array_equal(mech.D[mech.output_labels.index("i")], [1.0, 0.0, 0.0])
+    first_order = ema_mechanics(baseline.ema)
+    assert "i" in first_order.state_labels and not np.any(first_order.D[first_order.output_labels.index("i")])

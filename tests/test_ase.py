@@ -191,3 +191,26 @@ def test_flutter_cli_actuator_flag(capsys):
 def test_hinge_actuator_needs_its_section():
     with pytest.raises(Exception, match=r"hinge\.actuator: got 'sha', expected a \[sha\] section"):
         load_design(DESIGNS / "literature.toml", {"hinge.actuator": "sha"})
+
+
+@pytest.mark.parametrize("actuator", ["spring", "ema", "sha"])
+def test_energy_shares_of_every_mode_sum_to_one(baseline, actuator):
+    """group_energy gives each coordinate group's share of a mode's energy: over the groups the
+    shares of every mode add up to 1, whatever the eigenvectors' scaling (by mode or overall)."""
+    model = ase_airspeed_model(baseline, actuator)
+    _, vectors = np.linalg.eig(model.state_matrix(60.0))
+    scaled = vectors * np.linspace(0.5, 4.0, vectors.shape[1])  # each mode its own scale
+    for v in (vectors, 1e3 * vectors, scaled):
+        shares = model.group_energy(v)
+        total = sum(shares.values())
+        np.testing.assert_allclose(total, 1.0, rtol=1e-12)
+        assert all(np.all((s >= 0) & (s <= 1 + 1e-12)) for s in shares.values())
+
+
+def test_airspeed_model_refuses_mismatched_matrices(baseline):
+    """A model whose matrices do not fit its named states, inputs or outputs is refused, naming the matrix."""
+    model = ase_airspeed_model(baseline, "spring")
+    with pytest.raises(ValueError, match=r"AirspeedModel\.c: shape \(4, 7\), expected \(4, 6\)"):
+        dataclasses.replace(model, c=np.zeros((len(model.outputs), model.n_states + 1)))
+    with pytest.raises(ValueError, match=r"AirspeedModel\.state_groups"):
+        dataclasses.replace(model, state_groups=model.state_groups[:-1])

@@ -461,3 +461,43 @@ def test_limit_switching_does_not_depend_on_the_sampling_step(baseline):
     np.testing.assert_allclose(coarse.switches, fine.switches, atol=1e-9)
     scale = np.abs(fine.states).max(axis=0)
     np.testing.assert_allclose(coarse.states / scale, fine.states[::8] / scale, atol=1e-8)
+
+
+def test_through_freeplay_keeps_the_drives_signals_and_is_the_drive_at_full_contact(baseline):
+    """through_freeplay changes the drive's matrices only: same inputs, outputs, states and name
+    (the ASE model names its states after them); at N = 1 (no freeplay) it is the drive itself;
+    a gain outside [0, 1] is no describing function."""
+    from aselin.models.actuator import through_freeplay
+    from aselin.models.ase import ase_parts, far_side_map
+
+    for kind in ("ema", "sha", "spring"):
+        parts = ase_parts(baseline, kind)
+        far = far_side_map(baseline, parts)
+        for gain in (0.0, 0.4, 1.0):
+            seen = through_freeplay(parts.drive, far, gain)
+            assert seen.name == parts.drive.name
+            assert seen.state_labels == parts.drive.state_labels
+            assert (seen.input_labels, seen.output_labels) == (parts.drive.input_labels, parts.drive.output_labels)
+        full = through_freeplay(parts.drive, far, 1.0)
+        for m_full, m in zip(
+            (full.A, full.B, full.C, full.D), (parts.drive.A, parts.drive.B, parts.drive.C, parts.drive.D), strict=True
+        ):
+            np.testing.assert_array_equal(m_full, m)
+        for gain in (-0.1, 1.5):
+            with pytest.raises(InputError, match="expected a describing-function gain in"):
+                through_freeplay(parts.drive, far, gain)
+
+
+@pytest.mark.parametrize("actuator", ["spring", "ema", "sha"])
+def test_the_closed_gaps_offset_is_a_shift_of_the_drives_view_of_beta(baseline, actuator):
+    """The simulation's beta_offset input (the +-delta of a closed gap) enters the drive exactly as
+    the surface rotation does: on the drive's rows its columns of B and D are the columns of A and
+    C of the wing's beta coordinate (q_beta, which the drive sees as beta_act)."""
+    model = ase_airspeed_model(baseline, actuator, offset_input=True)
+    assert model.inputs[:3] == ("beta_cmd", "w_gust", "beta_offset")
+    assert ase_airspeed_model(baseline, actuator).inputs[:2] == ("beta_cmd", "w_gust")
+    q_beta = model.states.index("wing_q_beta")
+    nw = sum(1 for s in model.states if s.startswith("wing_"))
+    np.testing.assert_array_equal(model.b[0][nw:, 2], model.a[0][nw:, q_beta])
+    np.testing.assert_array_equal(model.d[3:, 2], model.c[3:, q_beta])  # T_hinge and the actuator's outputs
+    assert np.any(model.d[3:, 2])  # the hinge torque does depend on it

@@ -61,13 +61,30 @@ def _quadrature_matrices(design):
     return mass, -np.column_stack(rate_cols), -np.column_stack(disp_cols), gust
 
 
-def test_matrices_match_quadrature_of_the_strip_equations(literature):
-    wm = wing_matrices(literature)
-    mass, damping, stiffness, gust = _quadrature_matrices(literature)
+@pytest.mark.parametrize("chord", [None, 1.3])
+def test_matrices_match_quadrature_of_the_strip_equations(literature, chord):
+    """Against the quadrature of the strip equations, with the literature's 2 m chord and with
+    another (where c^2 and 2 c part ways, and c^3 and 4 c)."""
+    design = literature if chord is None else literature.with_values({"wing.chord": chord})
+    wm = wing_matrices(design)
+    mass, damping, stiffness, gust = _quadrature_matrices(design)
     np.testing.assert_allclose(wm.mass, mass, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(wm.aero_damping, damping, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(wm.aero_stiffness, stiffness, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(wm.gust, gust, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("chord", [2.0, 1.3])
+def test_binary_matrices_are_the_3dof_ones_with_the_surface_held(literature, chord):
+    """The binary model is the 3-DoF strip model without its control coordinate: its matrices are
+    the upper-left blocks of the literature model's (built by another branch), at any chord."""
+    design = literature.with_values({"wing.chord": chord})
+    three, two = wing_matrices(design), wing_matrices(design.without_control_surface())
+    for name in ("mass", "aero_damping", "aero_stiffness"):
+        np.testing.assert_allclose(getattr(two, name), getattr(three, name)[:2, :2], rtol=1e-14, err_msg=name)
+    np.testing.assert_allclose(two.stiffness, three.stiffness[:2, :2], rtol=1e-14)
+    np.testing.assert_allclose(two.gust, three.gust[:2], rtol=1e-14)
+    np.testing.assert_allclose(two.lift, three.lift[:2], rtol=1e-14)
 
 
 def test_control_inertia_of_the_baseline(literature):
