@@ -8,7 +8,8 @@ an earlier run and the mutant counts as not checked (a sampled run leaves such m
 mutants it did not draw). Equivalent mutants (the same
 behaviour, such as a tolerance changed within its slack) are listed in
 ``benchmarks/mutation_equivalent.txt`` with the reason, one ``name  # reason`` per line, and
-left out of the score. Prints Markdown.
+left out of the score. A line whose reason starts with ``OPEN:`` is a survivor that is not
+equivalent (a path no test reaches yet): it stays in the score as a survivor, with its reason. Prints Markdown.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ TARGET = 0.85
 
 
 def _equivalent() -> dict[str, str]:
+    """The listed equivalent mutants and their reasons (``OPEN:`` ones included, see _tally)."""
     path = ROOT / "benchmarks" / "mutation_equivalent.txt"
     if not path.exists():
         return {}
@@ -62,13 +64,14 @@ def _tally(metas: list[Path], equivalent: dict[str, str]):
                 counts[module]["killed"] += 1
                 if name in equivalent:
                     stale.append(name)  # a test tells it apart after all: it is no equivalent
-            elif name in equivalent:
+            elif name in equivalent and not equivalent[name].startswith("OPEN:"):
                 counts[module]["equivalent"] += 1
             elif status == "not checked":
                 counts[module]["not checked"] += 1
             else:
                 counts[module]["survived"] += 1
-                survivors[module].append(f"{name} ({status})")
+                why = equivalent.get(name, "")
+                survivors[module].append(f"{name} ({status}{'; ' + why if why else ''})")
     return counts, survivors, stale
 
 

@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
 
-from aselin import flutter_sweep, load_design, reversal_speed, wing_lti
+from aselin import InputError, flutter_sweep, load_design, reversal_speed, wing_lti
 from aselin.models.wing import wing_matrices
 
 from .conftest import DESIGNS, binary_divergence_speed, reversal_speed_by_hand
@@ -20,6 +20,23 @@ from .conftest import DESIGNS, binary_divergence_speed, reversal_speed_by_hand
 def test_binary_divergence_is_analytic(binary):
     result = flutter_sweep(binary)
     assert result.divergence_speed == pytest.approx(binary_divergence_speed(binary), rel=1e-8)
+
+
+@pytest.mark.parametrize("where", ["first", "last", "inside"])
+def test_divergence_in_any_interval_of_the_grid(binary, where):
+    """The divergence speed is found wherever it falls on the grid: in the first or the last
+    interval, or inside; and never past the grid's end."""
+    vd = binary_divergence_speed(binary)
+    ends = {"first": (0.999 * vd, 1.001 * vd, 1.5 * vd), "last": (10.0, 0.5 * vd, 0.999 * vd, 1.001 * vd)}
+    speeds = ends.get(where, tuple(np.linspace(10.0, 1.3 * vd, 37)))
+    result = flutter_sweep(binary, np.array(speeds))
+    assert result.divergence_speed == pytest.approx(vd, rel=1e-8)
+    assert (
+        flutter_sweep(
+            binary, np.array(speeds[:-1]) if where == "last" else np.array([10.0, 0.99 * vd])
+        ).divergence_speed
+        is None
+    )
 
 
 @pytest.mark.parametrize("k_beta", [1e3, 1e4, 1e5])
@@ -237,3 +254,22 @@ def test_crossings_account_for_every_change_of_stability(literature, k_beta, hin
             break
         expected = start + sum((1 if c.kind == "onset" else -1) for c in r.crossings if c.speed < v)
         assert count == expected, f"at {v:.3f} m/s"
+
+
+def test_unstable_at_the_start_is_read_at_the_first_speed(binary):
+    """A grid that starts just below the flutter speed and steps over it: nothing is unstable at
+    the first speed (the flutter is an onset inside the grid); one that starts just above it:
+    the flutter mode is unstable there, and the flutter speed is the first speed."""
+    vf = flutter_sweep(binary).flutter_speed
+    below = flutter_sweep(binary, np.array([0.999 * vf, 1.001 * vf, 1.1 * vf]))
+    assert below.unstable_at_start == () and below.flutter_speed == pytest.approx(vf, rel=1e-8)
+    above = flutter_sweep(binary, np.array([1.001 * vf, 1.01 * vf, 1.1 * vf]))
+    assert above.unstable_at_start != () and above.flutter_speed == pytest.approx(1.001 * vf)
+
+
+def test_two_speeds_are_a_sweep_one_is_not(binary):
+    """A bracket of two speeds is the smallest grid that can locate a crossing; one speed cannot."""
+    vf = flutter_sweep(binary).flutter_speed
+    assert flutter_sweep(binary, np.array([0.9 * vf, 1.1 * vf])).flutter_speed == pytest.approx(vf, rel=1e-8)
+    with pytest.raises(InputError, match="speeds"):
+        flutter_sweep(binary, np.array([vf]))

@@ -121,6 +121,16 @@ def test_axis_crossing_by_hand_root_rank_and_direction(zeta0, zeta1, expected):
     assert (rank, destabilising) == expected[2:]
 
 
+def test_axis_crossings_only_inside_the_describing_functions_range_and_below_1_rad_s_too():
+    """A describing-function gain lies in (0, 1): a pair whose damping would vanish at N = 1.5 gives
+    no crossing; and a slow pair, at 0.5 rad/s, is found like a fast one (at N = 0.5, at j 0.5)."""
+    assert axis_crossings(*_two_oscillators((10.0, 20.0), (0.15, 0.05), (0.05, 0.05))) == []
+    (crossing,) = axis_crossings(*_two_oscillators((0.5, 20.0), (0.05, 0.05), (-0.05, 0.05)))
+    assert crossing[0] == pytest.approx(0.5, abs=1e-12)
+    assert crossing[1] == pytest.approx(0.5j, abs=1e-9)
+    assert crossing[2:] == (0, True)
+
+
 def _unstable_count(a: np.ndarray) -> int:
     return int(np.count_nonzero(np.linalg.eigvals(a).real > 0))
 

@@ -6,11 +6,12 @@ import dataclasses
 import json
 
 import casadi as ca
+import control
 import numpy as np
 import pytest
 
 from aselin import DesignError, load_design
-from aselin.analysis.loops import _CasADi, _NumPy, _Problem, bench_plant, design_loops, surface_inertia
+from aselin.analysis.loops import _CasADi, _NumPy, _Problem, bench_plant, design_loops, loop_models, surface_inertia
 from aselin.cli import main
 
 from .conftest import DESIGNS
@@ -171,3 +172,17 @@ def test_stiffness_cli(capsys):
     assert main(["stiffness", str(BASELINE)]) == 0
     text = capsys.readouterr().out
     assert "ema" in text and "sha" in text
+
+
+def test_least_closed_loop_damping_is_python_controls(baseline):
+    """The achieved least damping ratio is that of python-control's own damp() on the loaded EMA
+    (every pole counts: none sits at the origin once the position loop is closed); the NLP
+    predicts no damping (nan) and meets its bandwidths exactly (they are equality constraints)."""
+    r = design_loops(baseline)
+    models = loop_models(baseline.ema, r.gains, surface_inertia(baseline))
+    _, zeta, poles = control.damp(models.loaded, doprint=False)
+    assert np.min(np.abs(poles)) > 1.0  # [rad/s]
+    assert r.achieved.closed_loop_min_damping == pytest.approx(float(np.min(zeta)), rel=1e-12)
+    assert np.isnan(r.predicted.closed_loop_min_damping)
+    assert r.predicted.speed_bandwidth_hz == r.targets.speed_bandwidth_hz
+    assert r.predicted.position_bandwidth_hz == r.targets.position_bandwidth_hz

@@ -199,3 +199,25 @@ def test_track_modes_on_one_and_two_steps():
     two_vec = np.concatenate([vec, vec[:, :, perm]])
     order = track_modes(two_lam, two_vec)
     np.testing.assert_array_equal(two_lam[1, order[1]], two_lam[0, order[0]])
+
+
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+def test_a_pair_that_splits_into_a_diverging_real_root_is_divergence_not_flutter(direction):
+    """[[a, 1], [c, a]] has eigenvalues a +- sqrt(c): with a = -0.1 and c = 0.2 (p - 0.5) a
+    stable pair splits at p = 0.5 and one of its real roots, -0.1 + sqrt(c), crosses zero at
+    p = 0.55, in the same grid bracket: a real root through zero, whichever end of the bracket
+    is the complex one (the family is also run backwards). No flutter crossing; the parity of
+    the negative real roots tells it."""
+
+    def build(p):
+        a = np.zeros((p.size, 2, 2))
+        a[:, 0, 0] = a[:, 1, 1] = -0.1
+        a[:, 0, 1] = 1.0
+        a[:, 1, 0] = 0.2 * (direction * (p - 0.5))
+        return a
+
+    grid = np.array([0.0, 0.45, 0.7, 1.0]) if direction > 0 else np.array([0.0, 0.3, 0.55, 1.0])
+    tracked = track_family(_family(build), grid)
+    assert tracked.crossings == ()
+    assert tracked.parity[0] != tracked.parity[-1]
+    assert tracked.unstable.any()
