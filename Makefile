@@ -27,6 +27,7 @@ test: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check aselin tests benchmarks
 	$(BIN)/ruff format --check aselin tests benchmarks
+	$(BIN)/lint-imports
 
 benchmark: $(STAMP)
 	$(BIN)/python benchmarks/sweep_benchmark.py

@@ -21,8 +21,8 @@ _EXPORTS = {
     "DesignError": "aselin.design",
     "load_design": "aselin.design",
     "InputError": "aselin.errors",
-    "actuator_lti": "aselin.models.actuator",
-    "ase_lti": "aselin.models.ase",
+    "actuator_lti": "aselin.analysis.actuators",
+    "ase_lti": "aselin.analysis.ase",
     "wing_lti": "aselin.models.wing",
 }
 

@@ -19,7 +19,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from aselin._console import INTERRUPTED
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
 from aselin.design import (
     ACTUATOR_KINDS,
@@ -33,7 +32,15 @@ from aselin.design import (
     load_design,
     parse_override,
 )
-from aselin.errors import AIRSPEED, FLIGHT_SPEED, MAX_SPEEDS, MAX_SWEEP_POINTS, Bound, InputError, check_speeds
+from aselin.errors import (
+    AIRSPEED,
+    FLIGHT_SPEED,
+    MAX_SPEEDS,
+    MAX_SWEEP_POINTS,
+    Bound,
+    InputError,
+    check_speeds,
+)
 from aselin.outputs import check_csv_target, check_report_dir, write_csv
 
 if TYPE_CHECKING:
@@ -42,7 +49,6 @@ if TYPE_CHECKING:
     from aselin.analysis.loops import LoopDesign
 
 EXIT_INPUT_ERROR = 2
-EXIT_INTERRUPTED = 130
 # Library arguments as the command line names them, for the errors the library raises.
 FLAGS = {
     "speed": "--speed",
@@ -399,7 +405,7 @@ def _cmd_lco(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate_lco(args: argparse.Namespace) -> int:
-    from aselin.analysis.validation import validate_lco
+    from aselin.sim.validation import validate_lco
 
     result = validate_lco(_load(args), actuator=args.actuator)
     if args.json:
@@ -600,7 +606,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run one subcommand; the exit status: 0, 2 for bad input, 130 when interrupted."""
+    """Run one subcommand; the exit status: 0, or 2 for bad input. Ctrl-C propagates to the console
+    script (:mod:`aselin._console`), which prints one line and exits 130."""
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as stop:  # argparse: --help (0) or a bad flag (2, one line already printed)
@@ -618,9 +625,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             err = InputError(FLAGS[err.key], err.detail, err.source)
         print(f"aselin: {err}", file=sys.stderr)
         return EXIT_INPUT_ERROR
-    except KeyboardInterrupt:
-        print(INTERRUPTED, file=sys.stderr)
-        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -32,7 +32,6 @@ from aselin.analysis.damper import critical_speed, damper_design
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
 from aselin.analysis.gust import amplitude_spectrum, gust_response
 from aselin.analysis.loops import LoopDesign, design_loops
-from aselin.analysis.validation import GustOnset, flutter_branch_onset, gust_onsets, validate_lco
 from aselin.design import Design
 from aselin.outputs import write_report_dir
 from aselin.plots.actuators import plot_loop_bode, plot_stiffness
@@ -55,6 +54,7 @@ from aselin.plots.gust import (
 )
 from aselin.plots.style import actuator_name
 from aselin.sim.freeplay import NonlinearResponse, simulate_freeplay
+from aselin.sim.validation import GustOnset, flutter_branch_onset, gust_onsets, validate_lco
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

@@ -9,12 +9,14 @@ import numpy as np
 import pytest
 
 from aselin import DesignError
-from aselin.analysis.actuators import dynamic_stiffness, loaded_actuator, step_responses, stiffness_of
+from aselin.analysis.actuators import actuator_lti, dynamic_stiffness, loaded_actuator, step_responses, stiffness_of
+from aselin.analysis.ase import ase_lti
 from aselin.analysis.loops import design_loops
 from aselin.errors import InputError
-from aselin.models.actuator import NODE_INPUTS, actuator_lti, close_output_node, static_gain
-from aselin.models.ase import ase_airspeed_model, ase_lti
+from aselin.models.ase import ase_airspeed_model
+from aselin.models.drive import actuator_drive
 from aselin.models.ema import ema_drive, ema_mechanics, rigid_variant
+from aselin.models.node import NODE_INPUTS, close_output_node, static_gain
 from aselin.models.sha import oil_column_stiffness
 
 F = np.logspace(-3, 3.5, 300)  # [Hz]
@@ -295,36 +297,35 @@ def test_energy_weights_and_far_side_by_hand(baseline):
     the rotor's kinetic energy J_m on the motor speed; the SHA's is the oil column on y_oil. The
     far side of a hinge freeplay is the reduction's output for the EMA, (y_oil, K_q x_v / (A r))
     for the SHA and the ground for the spring."""
-    from aselin.models.ase import ase_parts, far_side_map
     from aselin.models.sha import oil_column_stiffness
 
     ema, sha = baseline.ema, baseline.sha
-    parts = ase_parts(baseline, "ema")
-    labels = parts.drive.state_labels
+    parts = actuator_drive(baseline, "ema", gains=design_loops(baseline).gains)
+    labels = parts.lti.state_labels
     theta, omega = (next(i for i, x in enumerate(labels) if x.endswith(s)) for s in ("theta_m", "omega_m"))
     expected = np.zeros(len(labels))
     expected[theta] = ema.transmission_stiffness / ema.reduction**2
     expected[omega] = ema.rotor_inertia
     np.testing.assert_array_equal(parts.energy_weights, expected)
-    far = far_side_map(baseline, parts)
+    far = parts.far_side
     assert far[0, theta] == 1 / ema.reduction and far[1, omega] == 1 / ema.reduction
     assert np.count_nonzero(far) == 2
 
-    failed = ase_parts(baseline.with_values({"failure.mode": "motor-off"}), "ema-failed")  # the train back-driven
-    labels = failed.drive.state_labels
+    failed = actuator_drive(baseline.with_values({"failure.mode": "motor-off"}), "ema-failed")  # back-driven
+    labels = failed.lti.state_labels
     theta, omega = (next(i for i, x in enumerate(labels) if x.endswith(s)) for s in ("theta_m", "omega_m"))
     assert failed.energy_weights[theta] == ema.transmission_stiffness / ema.reduction**2
     assert failed.energy_weights[omega] == ema.rotor_inertia
     assert np.count_nonzero(failed.energy_weights) == 2
 
-    parts = ase_parts(baseline, "sha")
-    labels = parts.drive.state_labels
+    parts = actuator_drive(baseline, "sha")
+    labels = parts.lti.state_labels
     np.testing.assert_array_equal(parts.energy_weights, [oil_column_stiffness(sha) * (x == "y_oil") for x in labels])
-    far = far_side_map(baseline, parts)
+    far = parts.far_side
     assert far[0, labels.index("y_oil")] == 1.0
     assert far[1, labels.index("x_v")] == pytest.approx(sha.flow_gain / (sha.piston_area * sha.horn_arm), rel=1e-15)
     assert np.count_nonzero(far) == 2
-    assert not np.any(far_side_map(baseline, ase_parts(baseline, "spring")))
+    assert not np.any(actuator_drive(baseline, "spring").far_side)
 
 
 def test_an_ideal_current_loop_delivers_its_command(baseline):
@@ -332,7 +333,7 @@ def test_an_ideal_current_loop_delivers_its_command(baseline):
     ASE model's outputs i and i_cmd are the same row, and the bare mechanics pass i_cmd straight
     to i (the first-order loop lags it instead: i is a state there)."""
     ideal = baseline.with_values({"ema.current_loop": "ideal"})
-    model = ase_airspeed_model(ideal, "ema")
+    model = ase_airspeed_model(ideal, "ema", gains=design_loops(ideal).gains)
     i, i_cmd = model.outputs.index("i"), model.outputs.index("i_cmd")
     np.testing.assert_array_equal(model.c[i], model.c[i_cmd])
     np.testing.assert_array_equal(model.d[i], model.d[i_cmd])
@@ -340,3 +341,51 @@ def test_an_ideal_current_loop_delivers_its_command(baseline):
     np.testing.assert_array_equal(mech.D[mech.output_labels.index("i")], [1.0, 0.0, 0.0])
     first_order = ema_mechanics(baseline.ema)
     assert "i" in first_order.state_labels and not np.any(first_order.D[first_order.output_labels.index("i")])
+
+
+def test_one_drive_construction_in_every_form(baseline):
+    """actuator_drive is the one construction: each form's states begin with the drive's own, its
+    energy weights cover every state, and the loaded form is the stand-alone form with the
+    surface inertia added at the output node (the SHA's static compliance, leakage through the
+    oil column, does not depend on the load; the EMA's loaded DC gain is the command)."""
+    gains = design_loops(baseline).gains
+    for kind in ("ema", "sha"):
+        drive = actuator_drive(baseline, kind, gains=gains)
+        for form in ("stand-alone", "loaded"):
+            closed = actuator_drive(baseline, kind, gains=gains, form=form)
+            own = closed.lti.state_labels[: drive.lti.nstates]  # the loaded form prefixes the block name
+            assert all(a.endswith(b) for a, b in zip(own, drive.lti.state_labels, strict=True))
+            assert closed.energy_weights.shape == (closed.lti.nstates,)
+            np.testing.assert_array_equal(closed.energy_weights[: drive.lti.nstates], drive.energy_weights)
+        stand_alone = actuator_drive(baseline, kind, gains=gains, form="stand-alone").lti
+        loaded = actuator_drive(baseline, kind, gains=gains, form="loaded").lti
+        np.testing.assert_allclose(loaded.dcgain(), stand_alone.dcgain(), rtol=1e-6, atol=1e-12)
+        assert loaded.name == f"{kind}_loaded" and stand_alone.name == kind
+    spring = actuator_drive(baseline, "spring")
+    assert not spring.far_side.any() and spring.lti.nstates == 0 and spring.hinge_inertia == 0.0
+    sha = actuator_drive(baseline, "sha")
+    assert sha.hinge_inertia == pytest.approx(baseline.sha.piston_mass * baseline.sha.horn_arm**2)
+
+
+def test_drive_options_are_checked(baseline, literature):
+    """The EMA's gains are an argument (the models never design them); every option that a kind
+    does not have is one clear error."""
+    with pytest.raises(InputError, match="gains: the EMA's drive needs its loop gains"):
+        actuator_drive(baseline, "ema")
+    gains = design_loops(baseline).gains
+    cases = [
+        ({"kind": "sha", "rigid": True}, "rigid: only the EMA"),
+        ({"kind": "sha", "saturation": (1, 0)}, "saturation: only the EMA has saturations"),
+        ({"kind": "ema", "saturation": (1, 0), "form": "loaded"}, "saturation: the saturations are modelled"),
+        ({"kind": "ema", "form": "bench"}, "form: got 'bench'"),
+        ({"kind": "ema", "contact": 1.5}, r"contact: got 1.5, expected a describing-function gain in \[0, 1\]"),
+        ({"kind": "ema-failed", "contact": 0.5}, "freeplay is not modelled for the failed EMA"),
+        ({"kind": "hydraulic"}, "actuator: got 'hydraulic'"),
+    ]
+    for options, message in cases:
+        with pytest.raises(InputError, match=message):
+            actuator_drive(baseline, gains=gains, **options)
+    with pytest.raises(DesignError, match="ema: missing, expected a table: the ema hinge needs it"):
+        actuator_drive(literature, "ema", gains=gains)
+    with pytest.raises(DesignError, match="control_surface: missing"):
+        actuator_drive(baseline.without_control_surface(), "spring")

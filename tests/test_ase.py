@@ -10,11 +10,12 @@ import pytest
 from scipy.signal import find_peaks
 
 from aselin import flutter_sweep, load_design, wing_lti
+from aselin.analysis.ase import ase_lti
 from aselin.analysis.gust import amplitude_spectrum, gust_response, one_minus_cosine
-from aselin.analysis.loops import design_loops
+from aselin.analysis.loops import design_loops, drive_gains
 from aselin.cli import main
 from aselin.design import EmaGains
-from aselin.models.ase import ase_airspeed_model, ase_lti
+from aselin.models.ase import ase_airspeed_model
 
 from .conftest import DESIGNS
 
@@ -43,7 +44,7 @@ def test_spring_sweep_is_the_foundation_sweep(baseline):
 @pytest.mark.parametrize("speed", SPEEDS)
 def test_interconnected_and_fast_paths_agree(baseline, actuator, speed):
     sys = ase_lti(baseline, speed, actuator)
-    model = ase_airspeed_model(baseline, actuator)
+    model = ase_airspeed_model(baseline, actuator, gains=drive_gains(baseline, actuator))
     assert model.states == tuple(sys.state_labels)
     assert model.outputs == tuple(sys.output_labels)
     lam_fast = np.linalg.eigvals(model.state_matrix(speed))
@@ -197,7 +198,7 @@ def test_hinge_actuator_needs_its_section():
 def test_energy_shares_of_every_mode_sum_to_one(baseline, actuator):
     """group_energy gives each coordinate group's share of a mode's energy: over the groups the
     shares of every mode add up to 1, whatever the eigenvectors' scaling (by mode or overall)."""
-    model = ase_airspeed_model(baseline, actuator)
+    model = ase_airspeed_model(baseline, actuator, gains=drive_gains(baseline, actuator))
     _, vectors = np.linalg.eig(model.state_matrix(60.0))
     scaled = vectors * np.linspace(0.5, 4.0, vectors.shape[1])  # each mode its own scale
     for v in (vectors, 1e3 * vectors, scaled):

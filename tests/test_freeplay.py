@@ -20,6 +20,7 @@ from aselin.analysis.lco import (
     lco_analysis,
     link_branches,
 )
+from aselin.analysis.loops import drive_gains
 from aselin.cli import main
 from aselin.errors import InputError
 from aselin.models.ase import ase_airspeed_model
@@ -139,8 +140,9 @@ def _unstable_count(a: np.ndarray) -> int:
 def test_axis_crossings_are_every_change_of_stability_in_the_gain(baseline, actuator):
     """Against brute force on a fine grid of N: at 38.6 m/s the EMA's stable and unstable
     branches are 0.011 apart in N, closer than the 100-point grid the DF once used."""
-    free = ase_airspeed_model(baseline, actuator, contact=0.0)
-    closed = ase_airspeed_model(baseline, actuator, contact=1.0)
+    gains = drive_gains(baseline, actuator)
+    free = ase_airspeed_model(baseline, actuator, gains=gains, contact=0.0)
+    closed = ase_airspeed_model(baseline, actuator, gains=gains, contact=1.0)
     for speed in (38.586, 56.0, 75.0):
         a0, a1 = free.state_matrix(speed), closed.state_matrix(speed)
         crossings = axis_crossings(a0, a1)
@@ -340,7 +342,7 @@ def test_lco_cli_json_contract(capsys):
 def test_the_open_gap_carries_no_torque(baseline, actuator):
     # With the gap open (N = 0) the drive sees only its own far side: the hinge torque is zero
     # whatever the state and the inputs, and the wing moves as if the surface were free.
-    free = ase_airspeed_model(baseline, actuator, contact=0.0, offset_input=True)
+    free = ase_airspeed_model(baseline, actuator, gains=drive_gains(baseline, actuator), contact=0.0, offset_input=True)
     row = free.outputs.index("T_hinge")
     assert not np.any(free.c[row]) and not np.any(free.d[row])
 
@@ -477,25 +479,23 @@ def test_through_freeplay_keeps_the_drives_signals_and_is_the_drive_at_full_cont
     """through_freeplay changes the drive's matrices only: same inputs, outputs, states and name
     (the ASE model names its states after them); at N = 1 (no freeplay) it is the drive itself;
     a gain outside [0, 1] is no describing function."""
-    from aselin.models.actuator import through_freeplay
-    from aselin.models.ase import ase_parts, far_side_map
+    from aselin.models.drive import actuator_drive
+    from aselin.models.node import through_freeplay
 
     for kind in ("ema", "sha", "spring"):
-        parts = ase_parts(baseline, kind)
-        far = far_side_map(baseline, parts)
+        drive = actuator_drive(baseline, kind, gains=drive_gains(baseline, kind))
+        lti, far = drive.lti, drive.far_side
         for gain in (0.0, 0.4, 1.0):
-            seen = through_freeplay(parts.drive, far, gain)
-            assert seen.name == parts.drive.name
-            assert seen.state_labels == parts.drive.state_labels
-            assert (seen.input_labels, seen.output_labels) == (parts.drive.input_labels, parts.drive.output_labels)
-        full = through_freeplay(parts.drive, far, 1.0)
-        for m_full, m in zip(
-            (full.A, full.B, full.C, full.D), (parts.drive.A, parts.drive.B, parts.drive.C, parts.drive.D), strict=True
-        ):
+            seen = through_freeplay(lti, far, gain)
+            assert seen.name == lti.name
+            assert seen.state_labels == lti.state_labels
+            assert (seen.input_labels, seen.output_labels) == (lti.input_labels, lti.output_labels)
+        full = through_freeplay(lti, far, 1.0)
+        for m_full, m in zip((full.A, full.B, full.C, full.D), (lti.A, lti.B, lti.C, lti.D), strict=True):
             np.testing.assert_array_equal(m_full, m)
         for gain in (-0.1, 1.5):
             with pytest.raises(InputError, match="expected a describing-function gain in"):
-                through_freeplay(parts.drive, far, gain)
+                through_freeplay(lti, far, gain)
 
 
 @pytest.mark.parametrize("actuator", ["spring", "ema", "sha"])
@@ -503,9 +503,10 @@ def test_the_closed_gaps_offset_is_a_shift_of_the_drives_view_of_beta(baseline, 
     """The simulation's beta_offset input (the +-delta of a closed gap) enters the drive exactly as
     the surface rotation does: on the drive's rows its columns of B and D are the columns of A and
     C of the wing's beta coordinate (q_beta, which the drive sees as beta_act)."""
-    model = ase_airspeed_model(baseline, actuator, offset_input=True)
+    gains = drive_gains(baseline, actuator)
+    model = ase_airspeed_model(baseline, actuator, gains=gains, offset_input=True)
     assert model.inputs[:3] == ("beta_cmd", "w_gust", "beta_offset")
-    assert ase_airspeed_model(baseline, actuator).inputs[:2] == ("beta_cmd", "w_gust")
+    assert ase_airspeed_model(baseline, actuator, gains=gains).inputs[:2] == ("beta_cmd", "w_gust")
     q_beta = model.states.index("wing_q_beta")
     nw = sum(1 for s in model.states if s.startswith("wing_"))
     np.testing.assert_array_equal(model.b[0][nw:, 2], model.a[0][nw:, q_beta])

@@ -14,13 +14,15 @@ import pytest
 from scipy.optimize import linear_sum_assignment
 
 from aselin.analysis.actuators import dynamic_stiffness
+from aselin.analysis.ase import ase_lti
 from aselin.analysis.flutter import flutter_sweep, sweep_model
 from aselin.analysis.gust import gust_response
 from aselin.analysis.lco import default_speeds, lco_analysis
+from aselin.analysis.loops import drive_gains
 from aselin.analysis.tracking import track_modes
 from aselin.models.aero import strip_coefficients
 from aselin.models.airspeed import AirspeedModel
-from aselin.models.ase import ase_airspeed_model, ase_lti
+from aselin.models.ase import ase_airspeed_model
 from aselin.models.ema import failed_drive
 
 # --- aerodynamic coefficients by a discrete-vortex solution of thin-aerofoil theory ----------
@@ -172,7 +174,7 @@ def test_fast_path_is_the_interconnected_model_state_by_state(baseline, actuator
     design = baseline.with_values(FAILURES.get(actuator, {}))
     actuator = "ema-failed" if actuator in FAILURES else actuator
     sys = ase_lti(design, speed, actuator)
-    model = ase_airspeed_model(design, actuator)
+    model = ase_airspeed_model(design, actuator, gains=drive_gains(design, actuator))
     if actuator == "ema-failed":  # no loop is left: the surface command acts on nothing
         command = sys.input_labels.index("beta_cmd")
         assert not sys.B[:, command].any() and not sys.D[:, command].any()

@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 from aselin import DesignError, load_design
-from aselin.analysis.loops import _CasADi, _NumPy, _Problem, bench_plant, design_loops, loop_models, surface_inertia
+from aselin.analysis.loops import _CasADi, _NumPy, _Problem, bench_plant, design_loops, loop_models
 from aselin.cli import main
+from aselin.models.wing import surface_inertia
 
 from .conftest import DESIGNS
 
@@ -179,7 +180,7 @@ def test_least_closed_loop_damping_is_python_controls(baseline):
     (every pole counts: none sits at the origin once the position loop is closed); the NLP
     predicts no damping (nan) and meets its bandwidths exactly (they are equality constraints)."""
     r = design_loops(baseline)
-    models = loop_models(baseline.ema, r.gains, surface_inertia(baseline))
+    models = loop_models(baseline, r.gains)
     _, zeta, poles = control.damp(models.loaded, doprint=False)
     assert np.min(np.abs(poles)) > 1.0  # [rad/s]
     assert r.achieved.closed_loop_min_damping == pytest.approx(float(np.min(zeta)), rel=1e-12)

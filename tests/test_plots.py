@@ -76,8 +76,8 @@ def test_every_result_plot_draws_what_it_holds(literature, baseline):
     from aselin.analysis.flutter import flutter_sweep
     from aselin.analysis.gust import amplitude_spectrum, gust_response
     from aselin.analysis.lco import lco_analysis
-    from aselin.analysis.validation import validate_lco
     from aselin.sim.freeplay import simulate_freeplay
+    from aselin.sim.validation import validate_lco
 
     gap = literature.with_values({"freeplay.gap_deg": 0.3})
     sweep = flutter_sweep(literature)

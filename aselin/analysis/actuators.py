@@ -1,7 +1,7 @@
 """Stand-alone actuator analyses: dynamic stiffness, loop responses, root loci, step responses.
 
-All on python-control models built by :mod:`aselin.models.actuator` and
-:mod:`aselin.analysis.loops`; results are frozen dataclasses, drawn by
+All on python-control models built by :func:`aselin.models.drive.actuator_drive`, with the
+EMA's gains from :mod:`aselin.analysis.loops`; results are frozen dataclasses, drawn by
 :mod:`aselin.plots.actuators`.
 """
 
@@ -14,12 +14,11 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
-from aselin.analysis.loops import design_loops, loop_models, surface_inertia
+from aselin.analysis.loops import design_loops, drive_gains, loop_models
 from aselin.design import STAND_ALONE_KINDS, Design, check_design
 from aselin.errors import MAX_SAMPLES, POSITIVE_TIME, InputError, one_of
-from aselin.models.actuator import actuator_lti, attach_inertia
-from aselin.models.ema import ema_drive, rigid_variant
-from aselin.models.sha import piston_inertia, sha_drive
+from aselin.models.drive import actuator_drive
+from aselin.models.freeplay import deadzone_gain
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -31,6 +30,7 @@ __all__ = [
     "RootLocus",
     "StepResponse",
     "StiffnessResult",
+    "actuator_lti",
     "dynamic_stiffness",
     "loaded_actuator",
     "loop_responses",
@@ -125,16 +125,34 @@ def dynamic_stiffness(
     return StiffnessResult(frequency_hz=f, labels=tuple(labels), stiffness=np.array(curves))
 
 
+def actuator_lti(design: Design, kind: str, *, rigid: bool = False) -> control.StateSpace:
+    """The stand-alone actuator of a design as a named python-control ``StateSpace``.
+
+    Parameters
+    ----------
+    design
+        A :class:`aselin.design.Design` with an ``[ema]`` or ``[sha]`` section.
+    kind
+        ``"ema"`` or ``"sha"``.
+    rigid
+        EMA only: the drive train made 1e4 times stiffer, "without the first mechanical mode".
+
+    Returns
+    -------
+    StateSpace with inputs ``beta_cmd`` [rad], ``T_ext`` [N m] (external torque on the
+    output), output ``beta_act`` [rad] (output rotation) and named states. The dynamic
+    stiffness is S = T_ext/beta_act with beta_cmd = 0; the command response is
+    beta_act/beta_cmd with T_ext = 0.
+    """
+    check_design(design)
+    one_of("kind", kind, STAND_ALONE_KINDS)
+    return actuator_drive(design, kind, gains=drive_gains(design, kind), rigid=rigid, form="stand-alone").lti
+
+
 def loaded_actuator(design: Design, kind: Kind, *, rigid: bool = False) -> control.StateSpace:
     """The actuator driving the surface inertia on the bench (no aerodynamics):
     inputs ``beta_cmd`` [rad], ``T_ext`` [N m]; output ``beta_act`` [rad]."""
-    load = surface_inertia(design)
-    if kind == "ema":
-        ema = rigid_variant(design.ema) if rigid else design.ema
-        drive = ema_drive(ema, design_loops(design).gains)
-        return attach_inertia(drive, load, ["beta_cmd", "T_ext"], ["beta_act"], "ema_loaded")
-    drive = sha_drive(design.sha)
-    return attach_inertia(drive, load + piston_inertia(design.sha), ["beta_cmd", "T_ext"], ["beta_act"], "sha_loaded")
+    return actuator_drive(design, kind, gains=drive_gains(design, kind), rigid=rigid, form="loaded").lti
 
 
 @dataclass(frozen=True)
@@ -205,7 +223,7 @@ def loop_responses(design: Design, frequency_hz: ArrayLike | None = None) -> Loo
     check_design(design)
     f = _grid(frequency_hz)
     loops = design_loops(design)
-    models = loop_models(design.ema, loops.gains, surface_inertia(design))
+    models = loop_models(design, loops.gains)
     w = 2 * np.pi * f
 
     def fr(sys: control.StateSpace) -> np.ndarray:
@@ -253,7 +271,7 @@ def loop_root_loci(design: Design) -> tuple[RootLocus, RootLocus]:
     """Root loci of the speed loop (PI shape fixed, both gains scaled) and of the position loop."""
     check_design(design)
     loops = design_loops(design)
-    models = loop_models(design.ema, loops.gains, surface_inertia(design))
+    models = loop_models(design, loops.gains)
     return _root_locus("speed", models.speed_open), _root_locus("position", models.position_open)
 
 
@@ -266,17 +284,12 @@ def freeplay_stiffness(
 
     Labels are ``kind`` (no freeplay) and ``"<kind>, A/delta = a"``; with a gap of 2 delta the
     curves hold for every gap. The SHA's piston is on the surface side of the gap, as in the
-    ASE model (:func:`aselin.models.ase.far_side_map`).
+    ASE model (:class:`aselin.models.drive.Drive`).
     """
     check_design(design)
-    from aselin.models.actuator import close_output_node, through_freeplay
-    from aselin.models.ase import ase_parts, far_side_map
-    from aselin.models.freeplay import deadzone_gain
-
-    one_of("kind", kind, ("ema", "sha"))
+    one_of("kind", kind, STAND_ALONE_KINDS)
     f = _grid(frequency_hz)
-    parts = ase_parts(design, kind)
-    far = far_side_map(design, parts)
+    gains = drive_gains(design, kind)
     labels, curves = [kind], [stiffness_of(actuator_lti(design, kind), f)]
     try:
         ratios = np.asarray(amplitude_ratios, dtype=float)
@@ -290,7 +303,7 @@ def freeplay_stiffness(
             raise InputError(
                 "amplitude_ratios", f"got {ratio}, expected A/delta > 1 (inside the gap there is no stiffness)"
             )
-        sys = close_output_node(through_freeplay(parts.drive, far, gain), parts.hinge_inertia, f"{kind}_freeplay")
+        sys = actuator_drive(design, kind, gains=gains, contact=gain, form="stand-alone").lti
         labels.append(f"{kind}, A/δ = {ratio:g}")
         curves.append(stiffness_of(sys, f))
     return StiffnessResult(frequency_hz=f, labels=tuple(labels), stiffness=np.array(curves))

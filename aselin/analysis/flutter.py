@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
+from aselin.analysis.loops import drive_gains
 from aselin.analysis.static import reversal_speed
 from aselin.analysis.tracking import mac, track_modes
 from aselin.design import Design, DesignError, check_design
@@ -337,7 +338,7 @@ def flutter_sweep(
             raise DesignError("control_surface", f"missing, expected a table: no surface for the {actuator} to hold")
         model = wing_airspeed_model(design)
     else:
-        model = ase_airspeed_model(design, actuator)
+        model = ase_airspeed_model(design, actuator, gains=drive_gains(design, actuator))
     return sweep_model(
         model,
         v,

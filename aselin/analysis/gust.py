@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Literal
 import control
 import numpy as np
 
+from aselin.analysis.ase import ase_lti
 from aselin.analysis.flutter import linearly_unstable
 from aselin.design import Design, DesignError, Gust, check_design
 from aselin.errors import (
@@ -23,7 +24,6 @@ from aselin.errors import (
     check_samples,
     one_of,
 )
-from aselin.models.ase import ase_lti
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -28,6 +28,7 @@ import scipy.linalg
 from numpy.typing import ArrayLike
 
 from aselin.analysis.flutter import flutter_sweep, linearly_unstable
+from aselin.analysis.loops import drive_gains
 from aselin.design import Design, DesignError, check_design, freeplay_hinge
 from aselin.errors import check_speeds
 from aselin.models.ase import ase_airspeed_model
@@ -264,8 +265,9 @@ def lco_analysis(design: Design, *, actuator: str | None = None, speeds: ArrayLi
         raise DesignError("control_surface", "missing, expected a table: the freeplay is at its hinge")
     kind = freeplay_hinge(design, actuator)
     gap_deg = 0.0 if design.freeplay is None else design.freeplay.gap_deg
-    free = ase_airspeed_model(design, kind, contact=0.0)
-    closed = ase_airspeed_model(design, kind, contact=1.0)
+    gains = drive_gains(design, kind)
+    free = ase_airspeed_model(design, kind, gains=gains, contact=0.0)
+    closed = ase_airspeed_model(design, kind, gains=gains, contact=1.0)
     linear = flutter_sweep(design, actuator=kind).flutter_speed
     v = default_speeds(design, linear) if speeds is None else np.unique(check_speeds("speeds", speeds))
     points: list[LcoPoint] = []

@@ -24,7 +24,7 @@ import dataclasses
 import functools
 import signal
 import threading
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import casadi as ca
@@ -33,20 +33,14 @@ import numpy as np
 import scipy.linalg
 
 from aselin.design import Design, DesignError, Ema, EmaGains, EmaTargets, check_design
-from aselin.models.actuator import attach_inertia
-from aselin.models.ema import ema_drive, ema_mechanics, speed_controller
-from aselin.models.wing import wing_matrices
+from aselin.models.drive import actuator_drive
+from aselin.models.ema import ema_mechanics, speed_controller
+from aselin.models.node import attach_inertia
+from aselin.models.wing import surface_inertia
 
-__all__ = ["LoopDesign", "LoopFigures", "design_loops", "ema_gains", "loop_models", "surface_inertia"]
+__all__ = ["LoopDesign", "LoopFigures", "design_loops", "drive_gains", "loop_models"]
 
 GRID = np.logspace(-1, 4, 300)  # [rad/s] where the sensitivity peak is enforced and measured
-
-
-def surface_inertia(design: Design) -> float:
-    """A_beta_beta [kg m^2]: the control surface about its hinge, the actuator's bench load."""
-    if design.control_surface is None:
-        raise DesignError("control_surface", "missing, expected a table: the actuator's load is the surface")
-    return float(wing_matrices(design).mass[2, 2])
 
 
 # --- the equations, once, on floats or CasADi symbols ---------------------------------
@@ -244,8 +238,10 @@ def without_unobservable_rest(sys: control.StateSpace, rtol: float = 1e-9) -> co
     return control.ss(q.T @ a @ q, q.T @ b, c @ q, d, inputs=sys.input_labels, outputs=sys.output_labels, name=sys.name)
 
 
-def loop_models(ema: Ema, gains: EmaGains, load_inertia: float) -> LoopModels:
-    plant = bench_plant(ema, load_inertia)
+def loop_models(design: Design, gains: EmaGains) -> LoopModels:
+    """The loops of the design's EMA with ``gains``, on the surface inertia as bench load."""
+    ema = design.ema
+    plant = bench_plant(ema, surface_inertia(design))
     pi = speed_controller(gains)
     speed_open = without_unobservable_rest(control.series(pi, plant[0, 0]))
     speed_closed = control.feedback(speed_open, 1)
@@ -259,7 +255,7 @@ def loop_models(ema: Ema, gains: EmaGains, load_inertia: float) -> LoopModels:
     )
     position_open = ema.reduction * gains.position_kp * with_speed_loop
     position_closed = control.feedback(position_open, 1)
-    loaded = attach_inertia(ema_drive(ema, gains), load_inertia, ["beta_cmd", "T_ext"], ["beta_act"], "ema_loaded")
+    loaded = actuator_drive(design, "ema", gains=gains, form="loaded").lti
     return LoopModels(plant, speed_open, speed_closed, position_open, position_closed, loaded)
 
 
@@ -454,12 +450,23 @@ def _best_speed_bandwidth(problem: _Problem, ema: Ema, load_inertia: float) -> f
     return low
 
 
+@dataclass(frozen=True)
+class _Bench:
+    """What the loop design reads of a design: its EMA and the surface inertia it drives. Design
+    variants that differ elsewhere (a gap, a damper, the hinge) share one design of the loops."""
+
+    ema: Ema
+    load_inertia: float  # [kg m^2]
+    design: Design = field(compare=False, hash=False)  # any design with this EMA and load
+
+
 @functools.lru_cache(maxsize=32)
-def _design(ema: Ema, load_inertia: float) -> LoopDesign:
+def _design(bench: _Bench) -> LoopDesign:
+    ema, load_inertia = bench.ema, bench.load_inertia
     targets = ema.targets
     if targets is None:
         gains = ema.gains
-        models = loop_models(ema, gains, load_inertia)
+        models = loop_models(bench.design, gains)
         return LoopDesign(gains, None, measure(models), None, "given", 0)
     plant = bench_plant(ema, load_inertia)
     problem = _Problem(plant, ema.reduction, targets, ema.transmission_stiffness)
@@ -480,7 +487,7 @@ def _design(ema: Ema, load_inertia: float) -> LoopDesign:
         )
     kp, ki, kpp = np.exp(z[:3])
     gains = EmaGains(speed_kp=float(kp), speed_ki=float(ki), position_kp=float(kpp))
-    achieved = measure(loop_models(ema, gains, load_inertia))
+    achieved = measure(loop_models(bench.design, gains))
     return LoopDesign(gains, targets, achieved, _predicted(problem, z), status, iterations)
 
 
@@ -506,8 +513,11 @@ def design_loops(design: Design) -> LoopDesign:
     check_design(design)
     if design.ema is None:
         raise DesignError("ema", "missing, expected a table: the design has no EMA")
-    return _design(design.ema, surface_inertia(design))
+    return _design(_Bench(design.ema, surface_inertia(design), design))
 
 
-def ema_gains(design: Design) -> EmaGains:
-    return design_loops(design).gains
+def drive_gains(design: Design, kind: str | None = None) -> EmaGains | None:
+    """The loop gains that the drive of ``kind`` (default: the design's actuator) needs: the
+    EMA's, designed or given (:func:`design_loops`); None for every other kind."""
+    kind = design.actuator if kind is None else kind
+    return design_loops(design).gains if kind == "ema" else None

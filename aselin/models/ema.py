@@ -19,7 +19,7 @@ import numpy as np
 
 from aselin.design import Ema, EmaGains, Failure
 from aselin.errors import InputError
-from aselin.models.actuator import NODE_INPUTS, static_gain
+from aselin.models.node import NODE_INPUTS, static_gain
 
 __all__ = [
     "HELD",
@@ -156,9 +156,9 @@ def saturated_drive(ema: Ema, gains: EmaGains, speed: int, current: int) -> cont
     # held one is the constant L. D_ss is strictly lower triangular (w* feeds i*), so
     # s = M (P C_s x + P D_su u + L) with M = (I - P D_ss)^-1.
     closed = np.diag([float(speed == 0), float(current == 0)])
-    held = np.array([speed * ema.speed_limit, current * ema.current_limit])
+    limit_values = np.array([speed * ema.speed_limit, current * ema.current_limit])
     m = np.linalg.inv(np.eye(2) - closed @ d[np.ix_(raw, cut)])
-    s_x, s_u, s_1 = m @ closed @ c[raw], m @ closed @ d[raw, :n_ext], m @ held
+    s_x, s_u, s_1 = m @ closed @ c[raw], m @ closed @ d[raw, :n_ext], m @ limit_values
     b_cut, d_cut = b[:, cut], d[:, cut]
     a2 = a + b_cut @ s_x
     b2 = np.hstack([b[:, :n_ext] + b_cut @ s_u, (b_cut @ s_1)[:, None]])
@@ -240,7 +240,7 @@ def failed_drive(ema: Ema, failure: Failure) -> control.StateSpace:
         damper,
         control.summing_junction(inputs=["T_train", "T_damper"], output="T_act", name="hinge_torque"),
     ]
-    held = control.interconnect(
+    train = control.interconnect(
         blocks,
         inplist=list(NODE_INPUTS),
         outlist=["T_act"],
@@ -249,12 +249,12 @@ def failed_drive(ema: Ema, failure: Failure) -> control.StateSpace:
         check_unused=False,
     )
     return control.ss(  # the command input kept for the drive form, acting on nothing
-        held.A,
-        np.hstack([np.zeros((held.nstates, 1)), held.B]),
-        held.C,
-        np.hstack([np.zeros((1, 1)), held.D]),
+        train.A,
+        np.hstack([np.zeros((train.nstates, 1)), train.B]),
+        train.C,
+        np.hstack([np.zeros((1, 1)), train.D]),
         inputs=["beta_cmd", *NODE_INPUTS],
         outputs=["T_act"],
-        states=held.state_labels,
+        states=train.state_labels,
         name="ema_failed",
     )

@@ -12,7 +12,7 @@ import control
 import numpy as np
 
 from aselin.design import Sha
-from aselin.models.actuator import NODE_INPUTS
+from aselin.models.node import NODE_INPUTS
 
 __all__ = ["oil_column_stiffness", "piston_inertia", "sha_drive"]
 
@@ -37,7 +37,7 @@ def sha_drive(sha: Sha) -> control.StateSpace:
     The load pressure is written as the oil column's deflection, P = (A r / C)(y - beta_act)
     with C = V / 4 beta_e, so that the drive has the EMA's form, a spring k_oil (y - beta_act)
     behind its output: A r y' = K_q x_v - (K_c + C_l) P. y is the far side of a freeplay at
-    the output (:func:`aselin.models.ase.far_side_map`).
+    the output (:class:`aselin.models.drive.Drive`, ``far_side``).
     """
     wv, zv = 2 * np.pi * sha.valve_frequency_hz, sha.valve_damping
     ar = sha.piston_area * sha.horn_arm

@@ -14,12 +14,12 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from aselin.design import Design, check_design
+from aselin.design import Design, DesignError, check_design
 from aselin.errors import AIRSPEED
 from aselin.models.aero import StripCoefficients, strip_coefficients
 from aselin.models.airspeed import AirspeedModel
 
-__all__ = ["WingMatrices", "wing_airspeed_model", "wing_lti", "wing_matrices"]
+__all__ = ["WingMatrices", "surface_inertia", "wing_airspeed_model", "wing_lti", "wing_matrices"]
 
 COORDINATES = ("q_b", "q_t", "q_beta")
 COORDINATE_LABELS = {"q_b": "bending", "q_t": "torsion", "q_beta": "control"}
@@ -124,6 +124,13 @@ def wing_matrices(design: Design, *, hinge_spring: bool = True, hinge_inertia: f
         rho=aero.rho,
         coefficients=k,
     )
+
+
+def surface_inertia(design: Design) -> float:
+    """A_beta_beta [kg m^2]: the control surface about its hinge, the actuator's bench load."""
+    if design.control_surface is None:
+        raise DesignError("control_surface", "missing, expected a table: the actuator's load is the surface")
+    return float(wing_matrices(design).mass[2, 2])
 
 
 def _state_names(coordinates: tuple[str, ...]) -> list[str]:

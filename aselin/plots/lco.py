@@ -11,7 +11,7 @@ from aselin.plots.style import actuator_color, actuator_name, axes_or_new, finis
 
 if TYPE_CHECKING:
     from aselin.analysis.lco import LcoResult
-    from aselin.analysis.validation import LcoValidation
+    from aselin.sim.validation import LcoValidation
 
 
 def plot_lco(

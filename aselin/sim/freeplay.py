@@ -22,10 +22,12 @@ import scipy.linalg
 from scipy.optimize import brentq
 
 from aselin.analysis.gust import SIGNALS, Peaks, history_csv, history_json
+from aselin.analysis.loops import drive_gains
 from aselin.design import Design, DesignError, Gust, check_design, freeplay_hinge
 from aselin.errors import AIRSPEED, POSITIVE_TIME, Bound, InputError, check_finite_response, check_samples
 from aselin.models.airspeed import AirspeedModel
-from aselin.models.ase import ase_airspeed_model, ase_parts, far_side_map
+from aselin.models.ase import ase_airspeed_model
+from aselin.models.drive import actuator_drive
 
 __all__ = ["Lco", "NonlinearResponse", "simulate_freeplay"]
 
@@ -181,12 +183,13 @@ class _Pieces:
         self.delta = design.freeplay.half_gap
         self.saturate = saturate and kind == "ema"
         self._models: dict[tuple[float, tuple[int, int] | None], AirspeedModel] = {}
+        self.gains = drive_gains(design, kind)
         open_gap = self.model((GAP, 0, 0))
-        parts = ase_parts(design, kind)
+        far_side = actuator_drive(design, kind, gains=self.gains).far_side
         self.n = open_gap.n_states
-        nw = self.n - parts.drive.nstates
+        nw = self.n - far_side.shape[1]
         beta_row = open_gap.c[open_gap.outputs.index("beta")]
-        self.g = np.concatenate([np.zeros(nw), far_side_map(design, parts)[0]]) - beta_row  # Delta = g . x
+        self.g = np.concatenate([np.zeros(nw), far_side[0]]) - beta_row  # Delta = g . x
         self.gz = np.concatenate([self.g, np.zeros(EXTRA)])
         if self.saturate:
             self.limits = {"omega_cmd_raw": design.ema.speed_limit, "i_cmd_raw": design.ema.current_limit}
@@ -199,7 +202,7 @@ class _Pieces:
         key = (0.0 if fp == GAP else 1.0, saturation)
         if key not in self._models:
             self._models[key] = ase_airspeed_model(
-                self.design, self.kind, contact=key[0], offset_input=True, held=key[1]
+                self.design, self.kind, gains=self.gains, contact=key[0], offset_input=True, saturation=key[1]
             )
         return self._models[key]
 

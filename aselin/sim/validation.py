@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from aselin.analysis.flutter import flutter_sweep
 from aselin.analysis.lco import LcoResult, lco_analysis
 from aselin.design import Design, DesignError, check_design
 from aselin.sim.freeplay import simulate_freeplay
@@ -165,7 +166,6 @@ def gust_onsets(
     """For each gap: scan speeds up to the linear flutter speed with the design gust from rest,
     then bisect. The linear flutter speed and the DF onset (homogeneous: the same for every
     gap) are computed once."""
-    from aselin.analysis.flutter import flutter_sweep
 
     linear = flutter_sweep(design, actuator=actuator).flutter_speed
     if any(g > 0 for g in gaps_deg):

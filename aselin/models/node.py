@@ -1,4 +1,4 @@
-"""Actuators as named python-control blocks, and the ways their output is closed.
+"""The actuator's output node: the primitives every drive is built from and closed with.
 
 Every actuator is a *drive* in impedance form: inputs ``beta_cmd`` [rad] and the motion of
 its output node ``beta_act`` [rad], ``beta_act_dot`` [rad/s]; output ``T_act`` [N m], the
@@ -19,10 +19,9 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
-from aselin.design import DesignError, check_design
 from aselin.errors import InputError
 
-__all__ = ["actuator_lti", "attach_inertia", "close_output_node", "static_gain"]
+__all__ = ["NODE_INPUTS", "attach_inertia", "close_output_node", "static_gain", "through_freeplay"]
 
 NODE_INPUTS = ("beta_act", "beta_act_dot")
 
@@ -113,44 +112,6 @@ def close_output_node(drive: control.StateSpace, inertia: float, name: str) -> c
         states=[*drive.state_labels, "beta_act"],
         name=name,
     )
-
-
-def actuator_lti(design, kind: str, *, rigid: bool = False) -> control.StateSpace:
-    """The stand-alone actuator of a design as a named python-control ``StateSpace``.
-
-    Parameters
-    ----------
-    design
-        A :class:`aselin.design.Design` with an ``[ema]`` or ``[sha]`` section.
-    kind
-        ``"ema"`` or ``"sha"``.
-    rigid
-        EMA only: the drive train made 1e4 times stiffer, "without the first mechanical mode".
-
-    Returns
-    -------
-    StateSpace with inputs ``beta_cmd`` [rad], ``T_ext`` [N m] (external torque on the
-    output), output ``beta_act`` [rad] (output rotation) and named states. The dynamic
-    stiffness is S = T_ext/beta_act with beta_cmd = 0; the command response is
-    beta_act/beta_cmd with T_ext = 0.
-    """
-    check_design(design)
-    from aselin.analysis.loops import ema_gains
-    from aselin.models.ema import ema_drive, rigid_variant
-    from aselin.models.sha import piston_inertia, sha_drive
-
-    if kind == "ema":
-        if design.ema is None:
-            raise DesignError("ema", "missing, expected a table: the design has no EMA")
-        ema = rigid_variant(design.ema) if rigid else design.ema
-        return close_output_node(ema_drive(ema, ema_gains(design)), 0.0, "ema")
-    if kind == "sha":
-        if design.sha is None:
-            raise DesignError("sha", "missing, expected a table: the design has no SHA")
-        if rigid:
-            raise InputError("rigid", "only the EMA has a drive-train mode to remove")
-        return close_output_node(sha_drive(design.sha), piston_inertia(design.sha), "sha")
-    raise InputError("kind", f"got {kind!r}, expected 'ema' or 'sha'")
 
 
 def through_freeplay(drive: control.StateSpace, far_side: np.ndarray, gain: float) -> control.StateSpace:
