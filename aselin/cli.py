@@ -151,12 +151,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         check_csv_target(args.csv, [args.design], key="--csv")
     if args.nonlinear:
         return _simulate_nonlinear(args, design)
-    if args.beta0_deg is not None:
-        raise InputError("--beta0-deg", "an initial surface rotation needs --nonlinear")
-    if not args.limits:
-        raise InputError("--no-limits", "the actuator limits are only simulated with --nonlinear")
-    if args.speed == 0:
-        raise InputError("--speed", "got 0.0, expected a positive airspeed [m/s]: the gust is carried by the flow")
     result = gust_response(
         design,
         args.speed,
@@ -294,12 +288,10 @@ def _cmd_report(args: argparse.Namespace) -> int:
     def progress(msg: str) -> None:
         print(msg, file=sys.stderr, flush=True)
 
-    if (args.design is None) == (args.compare is None):
-        raise InputError("report", "expected a DESIGN file or --compare A B, exactly one of them")
     inputs = [args.design] if args.compare is None else list(args.compare)
     check_report_dir(args.out, inputs, key="--out")
     if args.compare is not None:
-        from aselin.compare import write_comparison
+        from aselin.report.compare import write_comparison
 
         a, b = (_load(args, path) for path in args.compare)
         out = write_comparison(a, b, Path(args.out), progress=progress)
@@ -515,16 +507,11 @@ def _speeds(text: str) -> np.ndarray:
         raise argparse.ArgumentTypeError(err.detail) from None
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="aselin", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True)
+def _json_flag(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print only JSON on stdout")
 
-    p = sub.add_parser("flutter", help="flutter, divergence and reversal speeds of a design")
-    _add_design_arguments(p, sweep_flags=True)
-    _add_actuator_argument(p)
-    p.add_argument("--json", action="store_true", help="print only JSON on stdout")
-    p.set_defaults(run=_cmd_flutter)
 
+def _add_simulate(sub) -> None:
     p = sub.add_parser("simulate", help="linear response to the 1-cosine gust at one airspeed")
     _add_design_arguments(p, sweep_flags=False)
     p.add_argument("--speed", type=_number(AIRSPEED), required=True, metavar="V", help="airspeed [m/s]")
@@ -544,7 +531,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="T",
         help=f"simulated time [s] (default: max(5, 4 L_g/V); {NONLINEAR_T_END:g} with --nonlinear)",
     )
-    p.add_argument("--json", action="store_true", help="print only JSON on stdout")
+    _json_flag(p)
     p.add_argument("--csv", metavar="FILE", help="also write the time histories as CSV")
     p.add_argument("--nonlinear", action="store_true", help="with the hinge freeplay of [freeplay] (gap > 0)")
     p.add_argument(
@@ -559,39 +546,10 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_false",
         help="EMA with --nonlinear: keep its current and speed commands unlimited (linear loops)",
     )
-    p.set_defaults(run=_cmd_simulate)
+    p.set_defaults(run=_cmd_simulate, subparser=p)
 
-    p = sub.add_parser("lco", help="limit cycles of the hinge freeplay by describing function")
-    _add_design_arguments(p, sweep_flags=False)
-    _add_actuator_argument(p, failed=False)
-    p.add_argument(
-        "--speeds", type=_speeds, metavar="A,B,C", help=f"exactly these airspeeds [m/s] (at most {MAX_SPEEDS:,})"
-    )
-    p.add_argument("--json", action="store_true", help="print only JSON on stdout")
-    p.set_defaults(run=_cmd_lco)
 
-    p = sub.add_parser("validate-lco", help="describing function against nonlinear simulation at 8 speeds")
-    _add_design_arguments(p, sweep_flags=False)
-    _add_actuator_argument(p, failed=False)
-    p.add_argument("--json", action="store_true", help="print only JSON on stdout")
-    p.set_defaults(run=_cmd_validate_lco)
-
-    p = sub.add_parser("loops", help="design (or check) the EMA speed and position loops")
-    _add_design_arguments(p, sweep_flags=False)
-    p.add_argument("--json", action="store_true", help="print only JSON on stdout")
-    p.set_defaults(run=_cmd_loops)
-
-    p = sub.add_parser("stiffness", help="dynamic stiffness S(jw) of the EMA and/or SHA")
-    _add_design_arguments(p, sweep_flags=False)
-    p.add_argument("--actuator", choices=[*STAND_ALONE_KINDS, "both"], default="both")
-    p.add_argument("--json", action="store_true", help="print only JSON on stdout")
-    p.set_defaults(run=_cmd_stiffness)
-
-    p = sub.add_parser("damper", help="failed EMA: flutter speed against the hinge damper, and the minimum damper")
-    _add_design_arguments(p, sweep_flags=False)
-    p.add_argument("--json", action="store_true", help="print only JSON on stdout")
-    p.set_defaults(run=_cmd_damper)
-
+def _add_report(sub) -> None:
     p = sub.add_parser("report", help="write the report (PNG and SVG figures, index.html, summary.json)")
     _add_design_arguments(p, sweep_flags=False, optional=True)
     p.add_argument(
@@ -601,15 +559,82 @@ def build_parser() -> argparse.ArgumentParser:
         help="instead of DESIGN: the reports of two design files and their comparison (--set applies to both)",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="report directory, replaced atomically")
-    p.set_defaults(run=_cmd_report)
+    p.set_defaults(run=_cmd_report, subparser=p)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="aselin", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("flutter", help="flutter, divergence and reversal speeds of a design")
+    _add_design_arguments(p, sweep_flags=True)
+    _add_actuator_argument(p)
+    _json_flag(p)
+    p.set_defaults(run=_cmd_flutter, subparser=p)
+
+    _add_simulate(sub)
+
+    p = sub.add_parser("lco", help="limit cycles of the hinge freeplay by describing function")
+    _add_design_arguments(p, sweep_flags=False)
+    _add_actuator_argument(p, failed=False)
+    p.add_argument(
+        "--speeds", type=_speeds, metavar="A,B,C", help=f"exactly these airspeeds [m/s] (at most {MAX_SPEEDS:,})"
+    )
+    _json_flag(p)
+    p.set_defaults(run=_cmd_lco, subparser=p)
+
+    p = sub.add_parser("validate-lco", help="describing function against nonlinear simulation at 8 speeds")
+    _add_design_arguments(p, sweep_flags=False)
+    _add_actuator_argument(p, failed=False)
+    _json_flag(p)
+    p.set_defaults(run=_cmd_validate_lco, subparser=p)
+
+    p = sub.add_parser("loops", help="design (or check) the EMA speed and position loops")
+    _add_design_arguments(p, sweep_flags=False)
+    _json_flag(p)
+    p.set_defaults(run=_cmd_loops, subparser=p)
+
+    p = sub.add_parser("stiffness", help="dynamic stiffness S(jw) of the EMA and/or SHA")
+    _add_design_arguments(p, sweep_flags=False)
+    p.add_argument("--actuator", choices=[*STAND_ALONE_KINDS, "both"], default="both")
+    _json_flag(p)
+    p.set_defaults(run=_cmd_stiffness, subparser=p)
+
+    p = sub.add_parser("damper", help="failed EMA: flutter speed against the hinge damper, and the minimum damper")
+    _add_design_arguments(p, sweep_flags=False)
+    _json_flag(p)
+    p.set_defaults(run=_cmd_damper, subparser=p)
+
+    _add_report(sub)
     return parser
+
+
+def _usage_errors(args: argparse.Namespace) -> str | None:
+    """Flags that the command line combines wrongly: argparse's own error, before any design is read."""
+    if args.command == "simulate":
+        if not args.nonlinear:
+            if args.beta0_deg is not None:
+                return "argument --beta0-deg: an initial surface rotation needs --nonlinear"
+            if not args.limits:
+                return "argument --no-limits: the actuator limits are only simulated with --nonlinear"
+            if args.speed == 0:
+                return "argument --speed: got 0.0, expected a positive airspeed [m/s]: the gust is carried by the flow"
+        elif args.actuator is not None and args.actuator not in FREEPLAY_KINDS:
+            return f"argument --actuator: got {args.actuator!r}, expected 'spring', 'ema' or 'sha' with --nonlinear"
+    if args.command == "report" and (args.design is None) == (args.compare is None):
+        return "expected a DESIGN file or --compare A B, exactly one of them"
+    return None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one subcommand; the exit status: 0, or 2 for bad input. Ctrl-C propagates to the console
     script (:mod:`aselin._console`), which prints one line and exits 130."""
+    parser = build_parser()
     try:
-        args = build_parser().parse_args(argv)
+        args = parser.parse_args(argv)
+        misuse = _usage_errors(args)
+        if misuse:
+            args.subparser.error(misuse)
     except SystemExit as stop:  # argparse: --help (0) or a bad flag (2, one line already printed)
         return int(stop.code or 0)
     try:

@@ -8,8 +8,8 @@ import shutil
 
 import pytest
 
-from aselin.compare import write_comparison
 from aselin.report import write_report
+from aselin.report.compare import write_comparison
 
 # One report for the whole module: xdist keeps these tests on one worker.
 pytestmark = pytest.mark.xdist_group("literature_report")
@@ -46,7 +46,7 @@ def test_failed_report_leaves_the_previous_one(literature_report, literature, tm
     def broken(*_args, **_kwargs):
         raise RuntimeError("plotting failed")
 
-    monkeypatch.setattr("aselin.report.plot_vf_vg", broken)
+    monkeypatch.setattr("aselin.report.literature.plot_vf_vg", broken)
     with pytest.raises(RuntimeError, match="plotting failed"):
         write_report(literature, out)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before

@@ -515,7 +515,7 @@ def test_a_refused_report_creates_no_folder(tmp_path, capsys):
 
 
 def test_compare_folders_are_never_the_reports_own_names(binary):
-    from aselin.compare import _folders
+    from aselin.report.compare import report_folders as _folders
 
     def named(name: str):
         return dataclasses.replace(binary, name=name)

@@ -35,6 +35,7 @@ __all__ = [
     "loaded_actuator",
     "loop_responses",
     "loop_root_loci",
+    "position_bandwidth_hz",
     "step_responses",
 ]
 
@@ -153,6 +154,11 @@ def loaded_actuator(design: Design, kind: Kind, *, rigid: bool = False) -> contr
     """The actuator driving the surface inertia on the bench (no aerodynamics):
     inputs ``beta_cmd`` [rad], ``T_ext`` [N m]; output ``beta_act`` [rad]."""
     return actuator_drive(design, kind, gains=drive_gains(design, kind), rigid=rigid, form="loaded").lti
+
+
+def position_bandwidth_hz(design: Design, kind: Kind) -> float:
+    """The -3 dB bandwidth [Hz] of the loaded actuator's command response beta_act/beta_cmd."""
+    return float(control.bandwidth(loaded_actuator(design, kind)[0, 0])) / (2 * np.pi)
 
 
 @dataclass(frozen=True)

@@ -193,6 +193,11 @@ class Spectrum:
     label: str
     unit: Literal["m", "rad"] = "m"  # the signal's: a displacement, or a rotation
 
+    @property
+    def peak_hz(self) -> float:
+        """The frequency [Hz] of the spectrum's largest line above 0 Hz."""
+        return float(self.frequency_hz[1 + int(np.argmax(self.amplitude[1:]))])
+
     def plot(self, ax: Axes | None = None):
         """A displacement in mm on a linear axis; a rotation in degrees on a logarithmic one."""
         from aselin.plots.gust import plot_beta_spectra, plot_spectra

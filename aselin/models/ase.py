@@ -103,8 +103,13 @@ def ase_airspeed_model(
         drive's extra input ``limit_bias`` becomes the model's last input.
     """
     parts = actuator_drive(design, actuator, gains=gains, saturation=saturation, contact=contact)
-    drive = parts.lti
     wing = wing_airspeed_model(design, hinge_spring=False, hinge_inertia=parts.hinge_inertia, rate_output=True)
+    return _couple(wing, parts, offset_input)
+
+
+def _couple(wing: AirspeedModel, parts: Drive, offset_input: bool) -> AirspeedModel:
+    """The wing and the drive joined on the surface, by the block algebra of :func:`ase_airspeed_model`."""
+    drive = parts.lti
     ad, bd, cd, dd = (np.asarray(m, dtype=float) for m in (drive.A, drive.B, drive.C, drive.D))
     nw, nd = wing.n_states, ad.shape[0]
     i_gust, i_torque = wing.inputs.index("w_gust"), wing.inputs.index("T_hinge")

@@ -194,6 +194,15 @@ class _Pieces:
         if self.saturate:
             self.limits = {"omega_cmd_raw": design.ema.speed_limit, "i_cmd_raw": design.ema.current_limit}
 
+    def initial_state(self, beta0: float) -> np.ndarray:
+        """The augmented state at rest with the surface turned by ``beta0`` [rad]: the gust's and the
+        command's generators at cos(0) = 1, the constant 1."""
+        n = self.n
+        z = np.zeros(n + EXTRA)
+        z[self.model((GAP, 0, 0)).states.index("wing_q_beta")] = beta0
+        z[n], z[n + 2], z[n + 3] = 1.0, 1.0, 1.0
+        return z
+
     def model(self, region: Region) -> AirspeedModel:
         fp, sp, cur = region
         # The EMA's models always carry the raw commands, so that their use of the limits is
@@ -264,7 +273,152 @@ class _Pieces:
         return (fp, sp, held_state((fp, sp, 0), "i_cmd_raw"))
 
 
-def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in one piece
+class _Propagator:
+    """The exact propagation of each linear piece, cached per (region, gust phase): the augmented
+    state matrix, its stacked sub-step exponentials over a sample step, and the region's watched
+    switching surfaces."""
+
+    def __init__(
+        self, pieces: _Pieces, speed: float, dt: float, gust: tuple[float, float], command: tuple[float, float]
+    ):
+        self.pieces, self.speed, self.dt = pieces, speed, dt
+        (self.gust_amplitude, self.omega), (self.command_amplitude, self.omega_c) = gust, command
+        self._systems: dict[tuple[Region, bool], np.ndarray] = {}
+        self._steps: dict[tuple[Region, bool], np.ndarray] = {}
+        self._surfaces: dict[Region, tuple[list[_Surface], np.ndarray, np.ndarray, np.ndarray]] = {}
+
+    def system(self, key: tuple[Region, bool]) -> np.ndarray:
+        if key not in self._systems:
+            region, phase = key
+            m = self.pieces.model(region)
+            b = m.input_matrix(self.speed)
+            self._systems[key] = _augmented(
+                m.state_matrix(self.speed),
+                offset=b @ self.pieces.constant_input(region),
+                gust=0.5 * self.gust_amplitude * b[:, 1] if phase else None,
+                omega=self.omega,
+                command=self.command_amplitude * b[:, 0],
+                omega_c=self.omega_c,
+            )
+        return self._systems[key]
+
+    def step(self, key: tuple[Region, bool], tau: float) -> np.ndarray:
+        """exp(M k tau / SUBSTEPS) for k = 1..SUBSTEPS, stacked: the step is watched at SUBSTEPS
+        points for surfaces crossed and crossed back within it."""
+        if tau == self.dt and key in self._steps:
+            return self._steps[key]
+        sub = scipy.linalg.expm(self.system(key) * (tau / SUBSTEPS))
+        powers = [sub]
+        for _ in range(SUBSTEPS - 1):
+            powers.append(sub @ powers[-1])
+        stack = np.vstack(powers)
+        if tau == self.dt:
+            self._steps[key] = stack
+        return stack
+
+    def watched(self, region: Region) -> tuple[list[_Surface], np.ndarray, np.ndarray, np.ndarray]:
+        """The region's surfaces and, stacked, their f, edges and sides."""
+        if region not in self._surfaces:
+            found = self.pieces.surfaces(region, self.command_amplitude)
+            self._surfaces[region] = (
+                found,
+                np.array([x.f for x in found]),
+                np.array([x.edge for x in found]),
+                np.array([x.side for x in found], dtype=float),
+            )
+        return self._surfaces[region]
+
+    def first_crossing(
+        self, key: tuple[Region, bool], z: np.ndarray, path: np.ndarray, tau: float
+    ) -> tuple[float, Region] | None:
+        """The earliest switching surface of the region crossed within the step from ``z`` along
+        ``path`` (its SUBSTEPS points): (time into the step [s], the region entered), or None."""
+        found, f_all, edges, sides = self.watched(key[0])
+        h = sides * (path @ f_all.T - edges)  # (SUBSTEPS, surfaces): < 0 past a surface
+        crossing = None
+        eps = np.finfo(float).eps
+        for i in np.flatnonzero((h < 0).any(axis=0)):
+            surface = found[i]
+            j = int(np.argmax(h[:, i] < 0))  # the sub-interval (j, j + 1) in which it is crossed
+            # Round-off of f . z is bounded by a few eps |f| |z|. Starting on the surface
+            # (just entered through it) and leaving at once is a crossing at s = 0.
+            h0 = surface.side * (float(surface.f @ z) - surface.edge)
+            tol = max(1e-9 * abs(surface.edge), 64 * eps * float(np.abs(surface.f) @ np.abs(z)))
+            if j == 0 and h0 <= tol:
+                s = 0.0
+            else:
+                s = brentq(
+                    _edge_function,
+                    j * tau / SUBSTEPS,
+                    (j + 1) * tau / SUBSTEPS,
+                    args=(self.system(key), z, surface.f, surface.edge),
+                    xtol=1e-14,
+                    rtol=1e-13,
+                )
+            if crossing is None or s < crossing[0]:
+                crossing = (s, surface.entered)
+        return crossing
+
+
+def _event_loop(
+    prop: _Propagator, z: np.ndarray, region: Region, t_grid: np.ndarray, t_gust: float
+) -> tuple[np.ndarray, list[Region], list[float]]:
+    """Propagate ``z`` over ``t_grid`` piece by piece, switching region at every surface crossed;
+    returns the samples, each sample's region and the times the gap opened or closed."""
+    n, dt = prop.pieces.n, prop.dt
+    samples = np.empty((t_grid.size, z.size))
+    regions: list[Region] = [region]
+    samples[0] = z
+    switches: list[float] = []
+    t, immediate = 0.0, 0
+    for k in range(1, t_grid.size):
+        target = t_grid[k]
+        while t < target - 1e-15:
+            phase = t < t_gust
+            end = min(target, t_gust) if phase else target
+            tau = end - t
+            key = (region, phase)
+            # A full step (to round-off of the grid times) takes the cached propagator.
+            path = (prop.step(key, dt if abs(tau - dt) <= 1e-9 * dt else tau) @ z).reshape(SUBSTEPS, -1)
+            crossing = prop.first_crossing(key, z, path, tau)
+            if crossing is None:
+                z, t = path[-1], end
+                immediate = 0
+                continue
+            s, entered = crossing
+            immediate = immediate + 1 if s == 0.0 else 0
+            if immediate > 8:
+                raise InputError(
+                    "simulation",
+                    f"the motion slides on a switching surface at t = {t:.6g} s ({region} -> {entered}), "
+                    "which the piecewise-linear simulation does not model",
+                )
+            z = scipy.linalg.expm(prop.system(key) * s) @ z
+            t += s
+            if entered[0] != region[0]:
+                switches.append(t)
+            region = entered
+        if t_gust and t >= t_gust:
+            z[n], z[n + 1] = 1.0, 0.0  # the gust has passed: its generator no longer matters
+        samples[k] = z
+        regions.append(region)
+    return samples, regions, switches
+
+
+def _gust_duration(design: Design, speed: float, amplitude: float, length: float | None) -> float:
+    """How long the 1-cosine gust lasts [s], L_g / V (0 without a gust)."""
+    if not amplitude:
+        return 0.0
+    length = length if length is not None else (design.gust.length if design.gust else None)
+    if length is None:
+        raise DesignError("gust", "missing, expected a table (or give the gust length)")
+    if not speed > 0:
+        raise InputError("speed", "got 0.0, expected a positive airspeed [m/s]: the gust is carried by the flow")
+    gust = Gust(amplitude=amplitude, length=length)  # checked like the design's [gust]
+    return gust.length / speed
+
+
+def simulate_freeplay(
     design: Design,
     speed: float,
     *,
@@ -311,135 +465,15 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
         "command_frequency_hz", command_frequency_hz
     )
     pieces = _Pieces(design, kind, speed, saturate=saturate)
-    n, delta = pieces.n, pieces.delta
-
     amplitude = 0.0 if gust_amplitude is None else float(gust_amplitude)
-    if amplitude:
-        length = gust_length if gust_length is not None else (design.gust.length if design.gust else None)
-        if length is None:
-            raise DesignError("gust", "missing, expected a table (or give the gust length)")
-        if not speed > 0:
-            raise InputError("speed", "got 0.0, expected a positive airspeed [m/s]: the gust is carried by the flow")
-        gust = Gust(amplitude=amplitude, length=length)  # checked like the design's [gust]
-        t_gust = gust.length / speed
-    else:
-        t_gust = 0.0
-    omega = 2 * np.pi / t_gust if t_gust else 0.0
-    omega_c = 2 * np.pi * command_frequency_hz
-    systems: dict[tuple[Region, bool], np.ndarray] = {}
-
-    def system(key: tuple[Region, bool]) -> np.ndarray:
-        if key not in systems:
-            region, phase = key
-            m = pieces.model(region)
-            b = m.input_matrix(speed)
-            systems[key] = _augmented(
-                m.state_matrix(speed),
-                offset=b @ pieces.constant_input(region),
-                gust=0.5 * amplitude * b[:, 1] if phase else None,
-                omega=omega,
-                command=command_amplitude * b[:, 0],
-                omega_c=omega_c,
-            )
-        return systems[key]
-
-    step_cache: dict[tuple[Region, bool], np.ndarray] = {}
-
-    def propagator(key: tuple[Region, bool], tau: float) -> np.ndarray:
-        """exp(M k tau / SUBSTEPS) for k = 1..SUBSTEPS, stacked: the step is watched at SUBSTEPS
-        points for surfaces crossed and crossed back within it."""
-        if tau == dt and key in step_cache:
-            return step_cache[key]
-        sub = scipy.linalg.expm(system(key) * (tau / SUBSTEPS))
-        powers = [sub]
-        for _ in range(SUBSTEPS - 1):
-            powers.append(sub @ powers[-1])
-        stack = np.vstack(powers)
-        if tau == dt:
-            step_cache[key] = stack
-        return stack
-
-    surfaces: dict[Region, tuple[list[_Surface], np.ndarray, np.ndarray, np.ndarray]] = {}
-
-    def watched(region: Region) -> tuple[list[_Surface], np.ndarray, np.ndarray, np.ndarray]:
-        """The region's surfaces and, stacked, their f, edges and sides."""
-        if region not in surfaces:
-            found = pieces.surfaces(region, command_amplitude)
-            surfaces[region] = (
-                found,
-                np.array([x.f for x in found]),
-                np.array([x.edge for x in found]),
-                np.array([x.side for x in found], dtype=float),
-            )
-        return surfaces[region]
-
-    z = np.zeros(n + EXTRA)
-    z[pieces.model((GAP, 0, 0)).states.index("wing_q_beta")] = beta0
-    z[n], z[n + 2], z[n + 3] = 1.0, 1.0, 1.0  # cos(0) of the gust, the constant, cos(0) of the command
-    region = pieces.initial_region(z, command_amplitude)
+    t_gust = _gust_duration(design, speed, amplitude, gust_length)
+    gust = (amplitude, 2 * np.pi / t_gust if t_gust else 0.0)
+    prop = _Propagator(pieces, speed, dt, gust, (command_amplitude, 2 * np.pi * command_frequency_hz))
+    z = pieces.initial_state(beta0)
     t_grid = np.arange(0.0, t_end + 0.5 * dt, dt)
-    samples = np.empty((t_grid.size, n + EXTRA))
-    regions: list[Region] = [region]
-    samples[0] = z
-    switches: list[float] = []
-    t, immediate = 0.0, 0
-    eps = np.finfo(float).eps
-    for k in range(1, t_grid.size):
-        target = t_grid[k]
-        while t < target - 1e-15:
-            phase = t < t_gust
-            end = min(target, t_gust) if phase else target
-            tau = end - t
-            key = (region, phase)
-            # A full step (to round-off of the grid times) takes the cached propagator.
-            path = (propagator(key, dt if abs(tau - dt) <= 1e-9 * dt else tau) @ z).reshape(SUBSTEPS, -1)
-            z_end = path[-1]
-            found, f_all, edges, sides = watched(region)
-            h = sides * (path @ f_all.T - edges)  # (SUBSTEPS, surfaces): < 0 past a surface
-            crossing = None
-            for i in np.flatnonzero((h < 0).any(axis=0)):
-                surface = found[i]
-                j = int(np.argmax(h[:, i] < 0))  # the sub-interval (j, j + 1) in which it is crossed
-                # Round-off of f . z is bounded by a few eps |f| |z|. Starting on the surface
-                # (just entered through it) and leaving at once is a crossing at s = 0.
-                h0 = surface.side * (float(surface.f @ z) - surface.edge)
-                tol = max(1e-9 * abs(surface.edge), 64 * eps * float(np.abs(surface.f) @ np.abs(z)))
-                if j == 0 and h0 <= tol:
-                    s = 0.0
-                else:
-                    s = brentq(
-                        _edge_function,
-                        j * tau / SUBSTEPS,
-                        (j + 1) * tau / SUBSTEPS,
-                        args=(system(key), z, surface.f, surface.edge),
-                        xtol=1e-14,
-                        rtol=1e-13,
-                    )
-                if crossing is None or s < crossing[0]:
-                    crossing = (s, surface.entered)
-            if crossing is None:
-                z, t = z_end, end
-                immediate = 0
-                continue
-            s, entered = crossing
-            immediate = immediate + 1 if s == 0.0 else 0
-            if immediate > 8:
-                raise InputError(
-                    "simulation",
-                    f"the motion slides on a switching surface at t = {t:.6g} s ({region} -> {entered}), "
-                    "which the piecewise-linear simulation does not model",
-                )
-            z = scipy.linalg.expm(system(key) * s) @ z
-            t += s
-            if entered[0] != region[0]:
-                switches.append(t)
-            region = entered
-        if t_gust and t >= t_gust:
-            z[n], z[n + 1] = 1.0, 0.0  # the gust has passed: its generator no longer matters
-        samples[k] = z
-        regions.append(region)
+    samples, regions, switches = _event_loop(prop, z, pieces.initial_region(z, command_amplitude), t_grid, t_gust)
     first = pieces.model((GAP, 0, 0))
-    x = samples[:, :n]
+    x = samples[:, : pieces.n]
     check_finite_response(x, speed, t_end)
     y = x @ first.c.T
     out = {name: y[:, first.outputs.index(name)] for name in SIGNALS}
@@ -451,10 +485,10 @@ def simulate_freeplay(  # noqa: PLR0912, PLR0915 - one event loop, clearer in on
         beta=out["beta"],
         relative=relative,
         switches=np.array(switches),
-        half_gap=delta,
+        half_gap=pieces.delta,
         speed=float(speed),
         actuator=kind,
-        lco=_extract_lco(t_grid, relative, delta),
+        lco=_extract_lco(t_grid, relative, pieces.delta),
         states=x,
         state_labels=first.states,
         **_ema_commands(

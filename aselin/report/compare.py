@@ -9,7 +9,6 @@ single report.
 
 from __future__ import annotations
 
-import html
 import json
 import math
 from collections.abc import Callable
@@ -22,15 +21,17 @@ from aselin import __version__
 from aselin.analysis.actuators import StiffnessResult, dynamic_stiffness
 from aselin.analysis.flutter import flutter_sweep
 from aselin.analysis.lco import lco_analysis
-from aselin.design import Design
+from aselin.design import STAND_ALONE_KINDS, Design
 from aselin.outputs import write_report_dir
 from aselin.plots.actuators import plot_stiffness
 from aselin.plots.flutter import plot_actuator_comparison
 from aselin.plots.lco import plot_lco
 from aselin.plots.style import actuator_name, axes_or_new
-from aselin.report import _CSS, _figure_html, _render, _Section
+from aselin.report import render_report
+from aselin.report.page import ReportSection, render_comparison_page, save_figure
+from aselin.report.settings import ReportSettings
 
-__all__ = ["differences", "write_comparison"]
+__all__ = ["differences", "report_folders", "write_comparison"]
 
 DESIGN_COLORS = ("tab:blue", "tab:orange")  # design A, design B on the overlaid figures
 
@@ -38,7 +39,7 @@ DESIGN_COLORS = ("tab:blue", "tab:orange")  # design A, design B on the overlaid
 RESERVED = {"index.html", "summary.json", ".aselin-report"}
 
 
-def _folders(a: Design, b: Design) -> tuple[str, str]:
+def report_folders(a: Design, b: Design) -> tuple[str, str]:
     """Sub-directory names: the designs' names, told apart when they are the same, and
     prefixed when a name could not be a folder of its own (``..``, ``index.html``, ``fig_...``)."""
 
@@ -88,7 +89,7 @@ def _cell(value: object) -> str:
         return "—"
     if isinstance(value, float):
         return f"{value:.6g}"
-    return html.escape(str(value))
+    return str(value)
 
 
 def _change(x: object, y: object) -> str:
@@ -99,105 +100,93 @@ def _change(x: object, y: object) -> str:
     return text + (f" ({100 * (y / x - 1):+.1f} %)" if x else "")
 
 
-def _overlays(designs: tuple[Design, Design], names: tuple[str, str], out: Path) -> _Section:
-    section = _Section(
-        "Both designs overlaid",
-        f"Design A, {html.escape(names[0])}, in blue; design B, {html.escape(names[1])}, in orange; each held "
-        "by its own [hinge] actuator. The full report of each follows its link above.",
-    )
+def _overlays(designs: tuple[Design, Design], names: tuple[str, str], out: Path) -> ReportSection:
+    figures = []
     sweeps = [(name, flutter_sweep(d)) for name, d in zip(names, designs, strict=True)]
     fig, axes = plt.subplots(2, 1, figsize=(7.5, 8.0), sharex=True, layout="constrained")
     plot_actuator_comparison(sweeps, "frequency", colors=DESIGN_COLORS, ax=axes[0], title="V-f: A against B")
     plot_actuator_comparison(sweeps, "damping", colors=DESIGN_COLORS, ax=axes[1], title="V-g: A against B")
     axes[0].set_xlabel("")
-    section.add_figure(
-        fig,
-        out,
-        "fig_compare_vg.png",
-        "Frequency (top) and damping ratio (bottom) of the wing's modes against airspeed for both designs; "
-        "thin vertical lines at each design's flutter speed: "
-        + "; ".join(
-            f"{name} {'no flutter' if r.flutter_speed is None else f'{r.flutter_speed:.2f} m/s'}" for name, r in sweeps
+    figures.append(
+        save_figure(
+            fig,
+            out,
+            "fig_compare_vg.png",
+            "Frequency (top) and damping ratio (bottom) of the wing's modes against airspeed for both designs; "
+            "thin vertical lines at each design's flutter speed: "
+            + "; ".join(
+                f"{name} {'no flutter' if r.flutter_speed is None else f'{r.flutter_speed:.2f} m/s'}"
+                for name, r in sweeps
+            )
+            + ".",
         )
-        + ".",
     )
-    kinds = [k for k in ("ema", "sha") if all(getattr(d, k) is not None for d in designs)]
+    kinds = [k for k in STAND_ALONE_KINDS if all(getattr(d, k) is not None for d in designs)]
     if kinds:
         results = [dynamic_stiffness(d, kinds) for d in designs]
         labels = tuple(f"{k}, {name}" for k in kinds for name in names)
         stiffness = np.array([r.curve(k) for k in kinds for r in results])
         both = StiffnessResult(results[0].frequency_hz, labels, stiffness)
-        section.add_figure(
-            plot_stiffness(both, by_actuator=True, variant_styles=("-", "--"), title="Dynamic stiffness: A against B")[
-                0
-            ],
-            out,
-            "fig_compare_stiffness.png",
-            f"Dynamic stiffness S = T/β of the {' and the '.join(actuator_name(k) for k in kinds)} of both designs "
-            "(colour: the actuator, solid A, dashed B).",
+        figures.append(
+            save_figure(
+                plot_stiffness(
+                    both, by_actuator=True, variant_styles=("-", "--"), title="Dynamic stiffness: A against B"
+                )[0],
+                out,
+                "fig_compare_stiffness.png",
+                f"Dynamic stiffness S = T/β of the {' and the '.join(actuator_name(k) for k in kinds)} of both designs "
+                "(colour: the actuator, solid A, dashed B).",
+            )
         )
     if all(d.control_surface is not None for d in designs):
         fig, ax = axes_or_new(None, figsize=(7.5, 4.8))
         for k, (name, d) in enumerate(zip(names, designs, strict=True)):
             result = lco_analysis(d)  # A/delta holds for every gap, none included
             plot_lco(result, ax=ax, color=DESIGN_COLORS[k], name=name, title="Freeplay LCOs: A against B")
-        section.add_figure(
-            fig,
-            out,
-            "fig_compare_lco.png",
-            "Describing-function LCO branches A/δ against airspeed of both designs, each with its own hinge "
-            "(stable solid, unstable dashed; valid for every gap), and each design's linear flutter speed.",
+        figures.append(
+            save_figure(
+                fig,
+                out,
+                "fig_compare_lco.png",
+                "Describing-function LCO branches A/δ against airspeed of both designs, each with its own hinge "
+                "(stable solid, unstable dashed; valid for every gap), and each design's linear flutter speed.",
+            )
         )
-    return section
+    return ReportSection(
+        "Both designs overlaid",
+        f"Design A, {names[0]}, in blue; design B, {names[1]}, in orange; each held "
+        "by its own [hinge] actuator. The full report of each follows its link above.",
+        tuple(figures),
+    )
 
 
-def _page(names: tuple[str, str], sources: tuple[str, str], section: _Section, rows: list[dict[str, object]]) -> str:
-    table = [
-        "<table>\n<caption>Every headline number that differs (from the two summary.json; B − A)</caption>",
-        "<tr><th>quantity</th><th>A</th><th>B</th><th>B − A</th></tr>",
-    ]
-    table += [
-        f"<tr><td><code>{html.escape(r['quantity'])}</code></td><td>{_cell(r['a'])}</td><td>{_cell(r['b'])}</td>"
-        f"<td>{_change(r['a'], r['b'])}</td></tr>"
-        for r in rows
-    ]
-    table.append("</table>")
-    parts = [
-        "<!DOCTYPE html>",
-        '<html lang="en"><head><meta charset="utf-8">',
-        f"<title>aselin comparison: {html.escape(names[0])} against {html.escape(names[1])}</title>",
-        f"<style>{_CSS}</style></head><body>",
-        f"<h1>aselin comparison: {html.escape(names[0])} against {html.escape(names[1])}</h1>",
-        f'<p>A: <a href="{html.escape(names[0])}/index.html">{html.escape(names[0])}</a> '
-        f"(<code>{html.escape(sources[0])}</code>); B: "
-        f'<a href="{html.escape(names[1])}/index.html">{html.escape(names[1])}</a> '
-        f"(<code>{html.escape(sources[1])}</code>); aselin {__version__}. "
-        f'{len(rows)} headline numbers differ; all are in <a href="summary.json">summary.json</a>.</p>',
-        f"<h2>{html.escape(section.title)}</h2>",
-        f"<p>{section.text}</p>",
-    ]
-    parts += [_figure_html(number, file, caption) for number, (file, caption) in enumerate(section.figures, start=1)]
-    parts += ["<h2>Differences</h2>", "\n".join(table), "</body></html>"]
-    return "\n".join(parts)
-
-
-def write_comparison(a: Design, b: Design, out: Path, progress: Callable[[str], None] = lambda _msg: None) -> Path:
+def write_comparison(
+    a: Design,
+    b: Design,
+    out: Path,
+    progress: Callable[[str], None] = lambda _msg: None,
+    settings: ReportSettings | None = None,
+) -> Path:
     """The reports of designs ``a`` and ``b`` and their comparison into ``out``; returns ``out``."""
-    names = _folders(a, b)
+    names = report_folders(a, b)
 
     def fill(work: Path) -> None:
         summaries = []
         for design, name in zip((a, b), names, strict=True):
             progress(f"aselin report: {design.source or design.name} -> {name}/")
             (work / name).mkdir()
-            summaries.append(_render(design, work / name, progress))
+            summaries.append(render_report(design, work / name, progress, settings))
         progress("  comparison: overlaid figures and differences")
         section = _overlays((a, b), names, work)
         rows = differences(*summaries)
         summary = {"a": names[0], "b": names[1], "aselin_version": __version__, "differences": rows}
         (work / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
         sources = (str(a.source or a.name), str(b.source or b.name))
-        (work / "index.html").write_text(_page(names, sources, section, rows), encoding="utf-8")
+        cells = [
+            {"quantity": r["quantity"], "a": _cell(r["a"]), "b": _cell(r["b"]), "change": _change(r["a"], r["b"])}
+            for r in rows
+        ]
+        (work / "index.html").write_text(render_comparison_page(names, sources, section, cells), encoding="utf-8")
 
     progress(f"aselin report --compare -> {Path(out).resolve()}")
     return write_report_dir(out, fill, [a.source, b.source])

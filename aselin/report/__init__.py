@@ -1,0 +1,86 @@
+"""The report: figures, ``index.html`` and ``summary.json`` regenerated from one design.
+
+One module per section (:mod:`~aselin.report.literature`, :mod:`~aselin.report.actuators`,
+:mod:`~aselin.report.flutter`, :mod:`~aselin.report.freeplay`, :mod:`~aselin.report.failure`), each
+returning a frozen :class:`~aselin.report.page.ReportSection`; :mod:`~aselin.report.page` renders
+them; :class:`~aselin.report.settings.ReportSettings` holds every case, speed and duration.
+
+The directory is written atomically (:mod:`aselin.outputs`): everything goes to a temporary
+sibling that replaces the old report only once complete, so a failed or interrupted run leaves
+the previous report as it was, and a directory aselin did not write is never replaced.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+from aselin import __version__
+from aselin.design import Design
+from aselin.outputs import write_report_dir
+from aselin.report.actuators import actuator_section
+from aselin.report.failure import failure_section
+from aselin.report.flutter import flutter_section
+from aselin.report.freeplay import freeplay_section
+from aselin.report.literature import literature_section
+from aselin.report.page import ReportSection, render_report_page
+from aselin.report.settings import ReportSettings
+
+__all__ = ["ReportSettings", "render_report", "write_report"]
+
+
+def _silent(_message: str) -> None:
+    """The default progress: nothing."""
+
+
+def render_report(
+    design: Design,
+    work: Path,
+    progress: Callable[[str], None] = _silent,
+    settings: ReportSettings | None = None,
+) -> dict[str, object]:
+    """Every section of the report of ``design`` into the directory ``work`` (figures,
+    ``index.html``, ``summary.json``); returns the summary."""
+    settings = ReportSettings() if settings is None else settings
+    literature, cases = literature_section(design, work, settings, progress)
+    flutter, flutter_cases = flutter_section(design, work, settings, progress)
+    cases += flutter_cases
+    sections: list[ReportSection] = [literature]
+    summary: dict[str, object] = {"design": design.name, "source": design.source, "aselin_version": __version__}
+    if design.ema is not None or design.sha is not None:
+        spring = next(c.result for c in cases if c.key == "ase_spring")
+        actuators = actuator_section(design, work, settings, progress, spring.flutter_frequency_hz)
+        sections.append(actuators)
+        summary["actuators"] = dict(actuators.summary)
+    sections.append(flutter)
+    if design.control_surface is not None:
+        freeplay = freeplay_section(design, work, settings, progress)
+        sections.append(freeplay)
+        summary["freeplay"] = dict(freeplay.summary)
+    if design.failure is not None and design.ema is not None and design.envelope is not None:
+        failure = failure_section(design, work, settings, progress)
+        sections.append(failure)
+        summary["failure"] = dict(failure.summary)
+    summary["cases"] = {case.key: case.to_json() for case in cases}
+    if design.clearance_speed is not None:
+        summary["required_speed"] = design.clearance_speed
+    (work / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    page = render_report_page(design.name, str(design.source or design.name), sections)
+    (work / "index.html").write_text(page, encoding="utf-8")
+    return summary
+
+
+def write_report(
+    design: Design,
+    out: Path,
+    progress: Callable[[str], None] = _silent,
+    settings: ReportSettings | None = None,
+) -> Path:
+    """Regenerate the report of ``design`` into ``out``; returns ``out``.
+
+    ``out`` is checked before anything is computed and replaced atomically
+    (:func:`aselin.outputs.write_report_dir`): a directory that is neither new, empty nor an
+    earlier aselin report is refused with :class:`aselin.errors.InputError`."""
+    progress(f"aselin report: {design.source or design.name} -> {Path(out).resolve()}")
+    return write_report_dir(out, lambda work: render_report(design, work, progress, settings), [design.source])

@@ -1,0 +1,419 @@
+"""Report section: the actuators alone on their bench (seed chapter 3)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from aselin.analysis.actuators import (
+    RootLocus,
+    StiffnessResult,
+    dynamic_stiffness,
+    freeplay_stiffness,
+    loop_responses,
+    loop_root_loci,
+    position_bandwidth_hz,
+    step_responses,
+)
+from aselin.analysis.loops import LoopDesign, design_loops
+from aselin.design import STAND_ALONE_KINDS, Design
+from aselin.models.ema import RIGID_FACTOR
+from aselin.plots.actuators import plot_loop_bode, plot_root_locus, plot_stiffness
+from aselin.plots.style import actuator_name
+from aselin.report.page import FigureEntry, ReportSection, Row, Table, save_figure
+from aselin.report.settings import ReportSettings
+
+__all__ = ["actuator_section", "gains_table", "stiffness_table"]
+
+
+def _cell(value: float | None, fmt: str = ".4g") -> str:
+    return "—" if value is None or not np.isfinite(value) else format(value, fmt)
+
+
+def gains_table(loops: LoopDesign, sha_bandwidth_hz: float | None) -> Table:
+    """The EMA's gains and its loop figures: target, the NLP's prediction, python-control's measure."""
+    g, a, p, t = loops.gains, loops.achieved, loops.predicted, loops.targets
+    figures = [
+        ("speed-loop bandwidth [Hz]", t and t.speed_bandwidth_hz, p and p.speed_bandwidth_hz, a.speed_bandwidth_hz),
+        (
+            "position-loop bandwidth [Hz]",
+            t and t.position_bandwidth_hz,
+            p and p.position_bandwidth_hz,
+            a.position_bandwidth_hz,
+        ),
+        (
+            "speed-loop phase margin [deg] (floor)",
+            t and t.phase_margin_deg,
+            p and p.speed_phase_margin_deg,
+            a.speed_phase_margin_deg,
+        ),
+        (
+            "position-loop phase margin [deg] (floor)",
+            t and t.phase_margin_deg,
+            p and p.position_phase_margin_deg,
+            a.position_phase_margin_deg,
+        ),
+        (
+            "speed-loop sensitivity peak [-] (ceiling)",
+            t and t.max_sensitivity,
+            p and p.speed_max_sensitivity,
+            a.speed_max_sensitivity,
+        ),
+        ("least closed-loop damping ratio [-]", None, None, a.closed_loop_min_damping),
+    ]
+    rows = [
+        Row(("speed_kp [A s/rad]", f"{g.speed_kp:.6g}")),
+        Row(("speed_ki [A/rad]", f"{g.speed_ki:.6g}")),
+        Row(("position_kp [1/s]", f"{g.position_kp:.6g}")),
+        Row(("figure", "target", "CasADi (NLP)", "python-control"), header=True),
+    ]
+    rows += [Row((label, *(_cell(x) for x in values))) for label, *values in figures]
+    if sha_bandwidth_hz is not None:
+        rows.append(Row(("SHA position-loop bandwidth [Hz]", "—", "—", f"{sha_bandwidth_hz:.4g}")))
+    status = f"IPOPT: {loops.solver_status}, {loops.iterations} iterations" if t else "gains given"
+    return Table(tuple(rows), f"EMA loop gains ({status})")
+
+
+def stiffness_table(at: StiffnessResult, semi_span: float) -> Table:
+    """S at one frequency, and what it amounts to as a spring and a damper at the hinge."""
+    f = at.frequency_hz[0]
+    w = 2 * np.pi * f
+    header = (
+        "actuator",
+        f"|S| at {f:.3f} Hz [N m/rad]",
+        "phase [deg]",
+        "spring Re S / s [N m/rad per m]",
+        "damper Im S / ω [N m s/rad]",
+    )
+    rows = [Row(header, header=True)]
+    for label in at.labels:
+        value = at.curve(label)[0]
+        rows.append(
+            Row(
+                (
+                    actuator_name(label),
+                    f"{abs(value):.4g}",
+                    f"{np.degrees(np.angle(value)):+.1f}",
+                    f"{value.real / semi_span:.4g}",
+                    f"{value.imag / w:.4g}",
+                )
+            )
+        )
+    return Table(tuple(rows))
+
+
+def _zoom(poles: np.ndarray, limit: float, settings: ReportSettings) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Axis limits around the poles slower than ``limit`` [rad/s]."""
+    r = settings.zoom_margin * float(np.max(np.abs(poles[np.abs(poles) < limit])))
+    return (-r, settings.zoom_right * r), (-r, r)
+
+
+def _lightest_hz(roots: np.ndarray) -> float | None:
+    """The frequency [Hz] of the least damped complex root, or None without one."""
+    upper = roots[roots.imag > 0]
+    if upper.size == 0:
+        return None
+    return float(np.abs(upper[np.argmin(-upper.real / np.abs(upper))]) / (2 * np.pi))
+
+
+def _drive_train_text(speed: RootLocus) -> str:
+    """Where the speed loop's drive-train antiresonance (its lightest zero) and resonance (its
+    lightest open-loop pole) sit, as the Bode shows them."""
+    notch, peak = _lightest_hz(speed.zeros), _lightest_hz(speed.open_poles)
+    if notch is None or peak is None:
+        return ""
+    return (
+        f"; the notch near {notch:.0f} Hz and the peak near {peak:.0f} Hz are the drive-train antiresonance "
+        "and resonance"
+    )
+
+
+def _power_of_ten(value: float) -> str:
+    """1e4 -> '10⁴' (other values as :g)."""
+    exponent = np.log10(value)
+    if exponent != round(exponent):
+        return f"{value:g}"
+    return "10" + str(round(exponent)).translate(str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹"))
+
+
+def _freeplay_share(result: StiffnessResult, flutter_hz: float | None, ratio: float) -> str:
+    """The change of |S| at the flutter frequency that a cycle of A/delta = ``ratio`` brings, per actuator."""
+    if not flutter_hz:
+        return ""
+    at = int(np.argmin(np.abs(result.frequency_hz - flutter_hz)))
+    parts = []
+    for kind in STAND_ALONE_KINDS:
+        bare, gapped = (abs(result.curve(label)[at]) for label in (kind, f"{kind}, A/δ = {ratio:g}"))
+        parts.append(f"{actuator_name(kind)} {bare:.3g} → {gapped:.3g} N m/rad ({100 * (gapped / bare - 1):+.0f} %)")
+    return f": at the flutter frequency ({flutter_hz:.2f} Hz) and A/δ = {ratio:g}, " + ", ".join(parts)
+
+
+def _stiffer_text(both: StiffnessResult) -> str:
+    """The frequency bands in which the EMA is stiffer than the SHA (|S| larger), read off the curves."""
+    f = both.frequency_hz
+    ema_stiffer = np.abs(both.curve("ema")) > np.abs(both.curve("sha"))
+    edges = np.flatnonzero(np.diff(ema_stiffer.astype(int))) + 1
+    bands = []
+    for lo, hi in zip(np.r_[0, edges], np.r_[edges, f.size], strict=True):
+        if ema_stiffer[lo]:
+            below, above = lo == 0, hi == f.size
+            if below and above:
+                bands.append("at every frequency shown")
+            elif below:
+                bands.append(f"below {f[hi]:.3g} Hz")
+            elif above:
+                bands.append(f"above {f[lo]:.3g} Hz")
+            else:
+                bands.append(f"between {f[lo]:.3g} and {f[hi]:.3g} Hz")
+    if not bands:
+        return "The SHA is stiffer at every frequency shown"
+    return "The EMA is stiffer " + " and ".join(bands) + ", the SHA elsewhere"
+
+
+def _ema_against_sha(
+    design: Design,
+    out: Path,
+    stiffness: StiffnessResult,
+    settings: ReportSettings,
+    *,
+    flutter_hz: float | None,
+) -> list[FigureEntry]:
+    """Seed figs. 3.32 and 3.33: the EMA against the SHA, without and with freeplay."""
+    marks = {f"flutter {flutter_hz:.2f} Hz": flutter_hz} if flutter_hz else None
+    both = StiffnessResult(stiffness.frequency_hz, ("ema", "sha"), stiffness.stiffness[[0, -1]])
+    figures = [
+        save_figure(
+            plot_stiffness(both, marks=marks, title="Dynamic stiffness: EMA against SHA")[0],
+            out,
+            "fig_3_32_ema_vs_sha_stiffness.png",
+            f"Seed fig. 3.32: EMA against SHA. {_stiffer_text(both)}; their phases differ most where it matters "
+            "for flutter: the EMA lags below its position-loop band, the SHA leads.",
+        )
+    ]
+    ratios = settings.compared_freeplay_ratios
+    curves = [freeplay_stiffness(design, ratios, stiffness.frequency_hz, kind=k) for k in STAND_ALONE_KINDS]
+    compared = StiffnessResult(
+        stiffness.frequency_hz,
+        curves[0].labels + curves[1].labels,
+        np.concatenate([c.stiffness for c in curves]),
+    )
+    figures.append(
+        save_figure(
+            plot_stiffness(
+                compared,
+                marks=marks,
+                by_actuator=True,
+                title="Dynamic stiffness with and without hinge freeplay: EMA against SHA",
+            )[0],
+            out,
+            "fig_3_33_ema_vs_sha_freeplay.png",
+            "Seed fig. 3.33: the EMA and the SHA without freeplay (solid) and seen through their hinge freeplay "
+            f"(describing function) for cycles of A/δ = {ratios[0]:g} and {ratios[1]:g} across the gap. The gap "
+            "scales the spring behind it (the EMA's drive train, the SHA's oil column) by the DF gain N, so it "
+            "costs most where the actuator is nearly that spring and least where its loops set the stiffness"
+            + _freeplay_share(compared, flutter_hz, ratios[0])
+            + ". At low frequency the gap cuts the EMA's integral action short: its stiffness no longer "
+            "grows as 1/f and its lag shrinks.",
+        )
+    )
+    return figures
+
+
+def _loop_figures(design: Design, out: Path, settings: ReportSettings) -> list[FigureEntry]:
+    """Seed figs. 3.5-3.8: the EMA's root loci and Bodes."""
+    speed_rl, position_rl = loop_root_loci(design)
+    current = 2 * np.pi * (design.ema.current_bandwidth_hz or settings.ideal_current_bandwidth_hz)
+    limit = settings.zoom_fraction_of_current * current
+    xlim, ylim = _zoom(speed_rl.design_poles, limit, settings)
+    figures = [
+        save_figure(
+            plot_root_locus(speed_rl, xlim=xlim, ylim=ylim)[0],
+            out,
+            "fig_3_5_speed_root_locus.png",
+            "Seed fig. 3.5: root locus of the speed loop as both PI gains are scaled by k (the PI zero fixed); "
+            "the red squares are the design (k = 1). The branch leaving the drive-train mode shows how much "
+            "speed-loop gain the first mechanical mode tolerates.",
+        )
+    ]
+    responses = loop_responses(design)
+    figures.append(
+        save_figure(
+            plot_loop_bode(responses, "speed")[0],
+            out,
+            "fig_3_6_speed_bode.png",
+            "Seed fig. 3.6: Bode of the speed loop, open (L) and closed (T). Read the bandwidth where T crosses "
+            f"−3 dB (dotted) and the phase margin at the 0 dB crossing of L{_drive_train_text(speed_rl)}.",
+        )
+    )
+    xlim, ylim = _zoom(position_rl.design_poles, limit, settings)
+    figures.append(
+        save_figure(
+            plot_root_locus(position_rl, xlim=xlim, ylim=ylim, title_suffix=" (high-frequency view)")[0],
+            out,
+            "fig_3_7_position_root_locus_high.png",
+            "Seed fig. 3.7: root locus of the position loop as its gain is scaled by k, high-frequency view "
+            "with the drive-train mode.",
+        )
+    )
+    targets = design.ema.targets
+    if targets:
+        low = 2 * np.pi * settings.low_zoom_position_bandwidths * targets.position_bandwidth_hz
+    else:
+        low = settings.low_zoom_default
+    xlim, ylim = _zoom(position_rl.design_poles, low, settings)
+    figures.append(
+        save_figure(
+            plot_root_locus(position_rl, xlim=xlim, ylim=ylim, title_suffix=" (low-frequency view)")[0],
+            out,
+            "fig_3_8_position_root_locus_low.png",
+            "Seed fig. 3.8: the same root locus near the origin, where the position-loop poles set the "
+            "command response.",
+        )
+    )
+    figures.append(
+        save_figure(
+            plot_loop_bode(responses, "position")[0],
+            out,
+            "fig_3_6_position_bode.png",
+            "Bode of the position loop, open (L) and closed (T), with the speed loop closed inside it.",
+        )
+    )
+    return figures
+
+
+def _ema_figures(
+    design: Design, out: Path, stiffness: StiffnessResult, settings: ReportSettings, marks: dict | None
+) -> list[FigureEntry]:
+    """Seed figs. 3.14-3.27: the EMA's compliance, stiffness, steps, mechanical mode and freeplay."""
+    ema_only = StiffnessResult(stiffness.frequency_hz, ("ema",), stiffness.stiffness[:1])
+    figures = [
+        save_figure(
+            plot_stiffness(ema_only, compliance=True, marks=marks)[0],
+            out,
+            "fig_3_14_ema_compliance.png",
+            "Seed fig. 3.14: compliance β/T of the EMA. Its integral action makes it vanish at low frequency; "
+            "its peak is where the actuator is softest.",
+        ),
+        save_figure(
+            plot_stiffness(ema_only, marks=marks)[0],
+            out,
+            "fig_3_15_ema_stiffness.png",
+            "Seed fig. 3.15: dynamic stiffness T/β of the EMA. Below a few Hz the speed-loop integrator gives "
+            "|S| ~ 1/f with a phase near −90°: a lag, a negative damping on any slow hinge oscillation; at "
+            "high frequency S tends to the drive train, k_t + jω c_t.",
+        ),
+    ]
+    for input_name, number, what in (("T_ext", "3_16", "torque"), ("beta_cmd", "3_17", "command")):
+        steps = step_responses(design, input_name)
+        figures.append(
+            save_figure(
+                steps.plot()[0],
+                out,
+                f"fig_{number}_ema_{what}_step.png",
+                f"Seed fig. {number.replace('_', '.')}: EMA output rotation after a unit {what} step, "
+                "the surface inertia as load.",
+            )
+        )
+    rigid = StiffnessResult(stiffness.frequency_hz, stiffness.labels[:2], stiffness.stiffness[:2])
+    factor = _power_of_ten(RIGID_FACTOR)
+    figures.append(
+        save_figure(
+            plot_stiffness(rigid, marks=marks)[0],
+            out,
+            "fig_3_19_ema_stiffness_mechanical_mode.png",
+            "Seed fig. 3.19: EMA dynamic stiffness with and without its first mechanical mode (the drive "
+            f"train made {factor} times stiffer). The mode caps the stiffness near k_t from a few tens of Hz on.",
+        )
+    )
+    for input_name, number, what in (("T_ext", "3_20", "torque"), ("beta_cmd", "3_21", "command")):
+        steps = step_responses(design, input_name, rigid_ema=True)
+        figures.append(
+            save_figure(
+                steps.plot()[0],
+                out,
+                f"fig_{number}_ema_{what}_step_mechanical_mode.png",
+                f"Seed fig. {number.replace('_', '.')}: unit {what} step with and without the first mechanical mode.",
+            )
+        )
+    ratios = settings.freeplay_ratios
+    with_freeplay = freeplay_stiffness(design, ratios, stiffness.frequency_hz)
+    listed = ", ".join(f"{r:g}" for r in ratios[:-1]) + f" and {ratios[-1]:g}" if len(ratios) > 1 else f"{ratios[0]:g}"
+    figures.append(
+        save_figure(
+            plot_stiffness(
+                with_freeplay,
+                compliance=True,
+                marks=marks,
+                title="EMA compliance β/T through a hinge freeplay (describing function)",
+            )[0],
+            out,
+            "fig_3_27_ema_compliance_freeplay.png",
+            "Seed figs. 3.24–3.27: compliance of the EMA seen through its hinge freeplay, from the describing "
+            f"function, for sinusoids of amplitude A across the gap of {listed} half-gaps (the same "
+            "curves for every gap). Near the gap the actuator all but lets go of the surface; the freeplay "
+            "is outside the position loop, so the loop cannot stiffen it.",
+        )
+    )
+    return figures
+
+
+def actuator_section(
+    design: Design, out: Path, settings: ReportSettings, progress: Callable[[str], None], flutter_hz: float | None
+) -> ReportSection:
+    """The EMA's loops, the stiffness of the EMA and the SHA, and the two compared; ``flutter_hz``
+    (the spring hinge's flutter frequency) marks the figures and sets the stiffness table."""
+    kinds = tuple(k for k in STAND_ALONE_KINDS if getattr(design, k) is not None)
+    figures: list[FigureEntry] = []
+    tables: list[Table] = []
+    summary: dict[str, object] = {}
+    sha_bw = None
+    if "sha" in kinds:
+        sha_bw = position_bandwidth_hz(design, "sha")
+        summary["sha_position_bandwidth_hz"] = sha_bw
+    if "ema" in kinds:
+        progress("  actuators: EMA loop design (CasADi)")
+        loops = design_loops(design)
+        summary["loops"] = loops.to_json()
+        tables.append(gains_table(loops, sha_bw))
+        figures += _loop_figures(design, out, settings)
+
+    progress("  actuators: stiffness and responses")
+    stiffness = dynamic_stiffness(design, kinds, with_rigid_ema="ema" in kinds)
+    marks = {f"flutter {flutter_hz:.2f} Hz": flutter_hz} if flutter_hz else None
+    if "ema" in kinds:
+        figures += _ema_figures(design, out, stiffness, settings, marks)
+    if "sha" in kinds:
+        sha_only = StiffnessResult(stiffness.frequency_hz, ("sha",), stiffness.stiffness[-1:])
+        figures.append(
+            save_figure(
+                plot_stiffness(sha_only, marks=marks)[0],
+                out,
+                "fig_3_31_sha_stiffness.png",
+                "Seed fig. 3.31: dynamic stiffness of the SHA. Finite and in phase at low frequency (leakage and "
+                "valve pressure-flow coefficient), rising with a damper-like lead to the oil column "
+                "4β_eA²/V·r² above the valve's band, then the piston inertia.",
+            )
+        )
+    if set(kinds) == set(STAND_ALONE_KINDS):
+        figures += _ema_against_sha(design, out, stiffness, settings, flutter_hz=flutter_hz)
+    if flutter_hz:
+        at = dynamic_stiffness(design, kinds, [flutter_hz])
+        tables.append(stiffness_table(at, design.wing.semi_span))
+        summary["stiffness_at_flutter"] = {
+            "frequency_hz": flutter_hz,
+            **{k: {"magnitude": float(at.magnitude(k)[0]), "phase_deg": float(at.phase_deg(k)[0])} for k in kinds},
+        }
+    return ReportSection(
+        "Actuators (seed chapter 3)",
+        "The actuators alone, with the control surface about its hinge as their bench load (no "
+        "aerodynamics). The EMA's speed (PI) and position (P) gains come from a CasADi/IPOPT design on "
+        "the loop frequency responses; every achieved figure is then measured on python-control models. "
+        "The dynamic stiffness S = T/β is the hinge torque needed to impose a sinusoidal rotation on the "
+        "actuator output with zero command: a positive phase is a damper, a negative phase (lag) feeds "
+        "energy into a hinge oscillation.",
+        tuple(figures),
+        tuple(tables),
+        summary,
+    )

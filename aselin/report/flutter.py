@@ -1,0 +1,183 @@
+"""Report section: aeroservoelastic flutter of the design and of every hinge (seed chapter 4)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from aselin.analysis.flutter import FlutterResult, flutter_sweep
+from aselin.analysis.gust import amplitude_spectrum, gust_response
+from aselin.design import CLEARANCE_LABEL, FREEPLAY_KINDS, Design
+from aselin.plots.flutter import plot_actuator_comparison, plot_real_part, plot_root_locus, plot_vf, plot_vg
+from aselin.plots.gust import plot_gust_responses, plot_spectra
+from aselin.plots.style import actuator_name
+from aselin.report.format import speed_text, stiffness_text
+from aselin.report.literature import Case, flutter_frequency, flutter_mode
+from aselin.report.page import FigureEntry, ReportSection, Row, Table, save_figure
+from aselin.report.settings import ReportSettings
+
+__all__ = ["flutter_section", "margin_table"]
+
+
+def margin_table(cases: list[Case], clearance: float | None) -> Table:
+    """Each hinge's flutter speed, frequency and mode, and its margin to the clearance speed."""
+    header = ("hinge", "flutter speed [m/s]", "frequency [Hz]", "mode")
+    rows = [Row((*header, f"margin to {CLEARANCE_LABEL}") if clearance else header, header=True)]
+    for case in cases:
+        r = case.result
+        cells = (case.title, speed_text(r.flutter_speed), flutter_frequency(r), flutter_mode(r))
+        if clearance:
+            margin = (
+                "flutter free in range" if r.flutter is None else f"{100 * (r.flutter.speed / clearance - 1):+.1f} %"
+            )
+            cells = (*cells, margin)
+        rows.append(Row(cells))
+    return Table(tuple(rows), f"{CLEARANCE_LABEL} = {clearance:.2f} m/s" if clearance else None)
+
+
+def _design_figures(result: FlutterResult, out: Path) -> list[FigureEntry]:
+    """Seed figs. 4.6-4.9: the design as designed."""
+    figures = []
+    for figure, plot, file, caption in (
+        (
+            4.6,
+            plot_real_part,
+            "fig_4_6_real_part.png",
+            "Real part of the poles against airspeed, the design as designed. A root above zero grows; the "
+            "dashed line marks flutter onset, the dotted one divergence.",
+        ),
+        (
+            4.7,
+            plot_root_locus,
+            "fig_4_7_root_locus.png",
+            "Root locus against airspeed: every eigenvalue of the upper half-plane coloured by airspeed. "
+            "Flutter is the branch that crosses the imaginary axis.",
+        ),
+        (4.8, plot_vg, "fig_4_8_damping.png", "Damping ratio against airspeed of every tracked mode."),
+        (4.9, plot_vf, "fig_4_9_frequency.png", "Frequency against airspeed of every tracked mode."),
+    ):
+        figures.append(save_figure(plot(result)[0], out, file, f"Seed fig. {figure}: {caption}"))
+    return figures
+
+
+def _gust_figures(
+    design: Design, flutter: float, out: Path, settings: ReportSettings, progress: Callable[[str], None]
+) -> list[FigureEntry]:
+    """Seed figs. 4.12-4.20: the design gust below, near and above V_f, and the spectra."""
+    progress("  gust responses")
+    fractions = settings.gust_speed_fractions
+    speeds = [f * flutter for f in fractions]
+    responses = [gust_response(design, v, t_end=settings.gust_t_end) for v in speeds]
+    labels = [f"V = {v:.1f} m/s ({f:.2f} V_f)" for v, f in zip(speeds, fractions, strict=True)]
+    figures = [
+        save_figure(
+            plot_gust_responses(responses, labels=labels)[0],
+            out,
+            "fig_4_12_gust_responses.png",
+            "Seed figs. 4.12–4.20: tip deflection, tip twist and control rotation after the design gust at "
+            "speeds below, near and above the flutter speed V_f of the design (linear model): the response "
+            "dies out below V_f and grows above it.",
+        )
+    ]
+    spectra = []
+    for f in settings.fft_speed_fractions:
+        r = gust_response(design, f * flutter, t_end=settings.fft_t_end)
+        spectra.append(amplitude_spectrum(r.t, r.z_tip, f"V = {f * flutter:.1f} m/s ({f:.2f} V_f)"))
+    figures.append(
+        save_figure(
+            plot_spectra(spectra, title="Spectrum of the tip deflection after the gust")[0],
+            out,
+            "fig_4_16_fft_z.png",
+            "FFT of the tip deflection z after the gust at several speeds: the peak of the flutter mode "
+            "sharpens and grows as its damping falls towards V_f.",
+        )
+    )
+    return figures
+
+
+def _gust_by_actuator(
+    design: Design,
+    comparison: list[tuple[str, FlutterResult]],
+    out: Path,
+    settings: ReportSettings,
+    progress: Callable[[str], None],
+) -> list[FigureEntry]:
+    """Seed figs. 4.35-4.43: the design gust with each hinge, near the lowest of their flutter speeds."""
+    speeds = [r.flutter_speed for _, r in comparison if r.flutter_speed is not None]
+    if design.gust is None or len(comparison) < 2 or not speeds:
+        return []
+    progress("  gust responses by actuator")
+    fraction = settings.gust_by_actuator_fraction
+    speed = fraction * min(speeds)
+    responses = [gust_response(design, speed, actuator=k, t_end=settings.gust_t_end) for k, _ in comparison]
+    labels = [
+        f"{actuator_name(k)}: " + ("no flutter" if r.flutter_speed is None else f"flutter {r.flutter_speed:.1f} m/s")
+        for k, r in comparison
+    ]
+    return [
+        save_figure(
+            plot_gust_responses(
+                responses, labels=labels, title=f"Design gust at V = {speed:.1f} m/s by actuator", by_actuator=True
+            )[0],
+            out,
+            "fig_4_35_4_43_gust_by_actuator.png",
+            "Seed figs. 4.35–4.36 and 4.39–4.43: tip deflection, tip twist and control rotation after the design "
+            f"gust with each hinge (colour), all at V = {speed:.1f} m/s ({fraction:g} × the lowest "
+            "of their flutter speeds): the hinge nearest its flutter speed rings longest. Bending and twist differ "
+            "less between the hinges than the control rotation, which follows each hinge's dynamic stiffness.",
+        )
+    ]
+
+
+def flutter_section(
+    design: Design, out: Path, settings: ReportSettings, progress: Callable[[str], None]
+) -> tuple[ReportSection, list[Case]]:
+    """The design as designed (seed figs. 4.6-4.9) and, with a control surface, every available
+    hinge side by side (4.38-4.43), gust responses (4.12-4.20) and spectra."""
+    kind = design.actuator
+    title = "Aeroservoelastic flutter (seed chapter 4)"
+    text = (
+        "The wing with its control surface held by the actuator: the actuator's drive block and the "
+        "wing block joined with python-control's interconnect (the sweep uses the same system built by "
+        "block algebra). Actuator modes (current loop, valve, integrators) are tracked with the wing's; "
+        "only the wing's modes are drawn in the comparisons."
+    )
+    progress(f"  sweep: {design.name} as designed ({kind or 'binary'})")
+    result = flutter_sweep(design, title=f"{design.name} ({actuator_name(kind) if kind else 'binary'})")
+    cases = [Case("design", f"{design.name} as designed ({kind or 'binary'} hinge)", result)]
+    figures = _design_figures(result, out)
+    if design.control_surface is None:
+        return ReportSection(title, text, tuple(figures)), cases
+
+    for other in FREEPLAY_KINDS:
+        if other != "spring" and getattr(design, other) is None:
+            continue
+        progress(f"  sweep: {other} hinge")
+        name = actuator_name(other)
+        if other == "spring":
+            name += f", k_β = {stiffness_text(design.control_surface.stiffness_per_span)} N m/rad/m"
+        cases.append(Case(f"ase_{other}", name, flutter_sweep(design, actuator=other, title=name)))
+    comparison = [(c.key.removeprefix("ase_"), c.result) for c in cases[1:]]
+    figures.append(
+        save_figure(
+            plot_actuator_comparison(comparison, "damping")[0],
+            out,
+            "fig_4_38_damping_by_actuator.png",
+            "Seed figs. 4.38–4.43: damping of the wing's modes against airspeed with each hinge (colour) and "
+            "mode (line style); the vertical lines are the flutter speeds. The actuator's dynamic stiffness at "
+            "the flutter frequency decides the order: see the actuator section.",
+        )
+    )
+    figures.append(
+        save_figure(
+            plot_actuator_comparison(comparison, "frequency")[0],
+            out,
+            "fig_4_39_frequency_by_actuator.png",
+            "Frequencies of the wing's modes against airspeed with each hinge.",
+        )
+    )
+    if design.gust is not None and result.flutter_speed is not None:
+        figures += _gust_figures(design, result.flutter_speed, out, settings, progress)
+    figures += _gust_by_actuator(design, comparison, out, settings, progress)
+    tables = (margin_table(cases[1:], design.clearance_speed),)
+    return ReportSection(title, text, tuple(figures), tables), cases

@@ -1,0 +1,25 @@
+"""How the report writes its numbers."""
+
+from __future__ import annotations
+
+__all__ = ["number_text", "percent_text", "speed_text", "stiffness_text"]
+
+
+def stiffness_text(value: float) -> str:
+    """1e+05 -> '1e5': how engineers write the literature stiffnesses."""
+    mantissa, exponent = f"{value:.0e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def speed_text(value: float | None) -> str:
+    """A speed [m/s] to 2 decimals, or a dash where there is none."""
+    return "—" if value is None else f"{value:.2f}"
+
+
+def percent_text(x: float | None) -> str:
+    """A relative error as a signed percentage, or a dash."""
+    return "—" if x is None else f"{100 * x:+.1f} %"
+
+
+def number_text(x: float | None, fmt: str = ".4g") -> str:
+    return "—" if x is None else format(x, fmt)

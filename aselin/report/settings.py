@@ -1,0 +1,56 @@
+"""Every duration, speed fraction and grid of the report, in one frozen object."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["ReportSettings"]
+
+
+@dataclass(frozen=True)
+class ReportSettings:
+    """What the report computes besides the design itself: the cases, speeds, gaps and durations
+    of its figures. The defaults are the seed's figures; a study may change any of them."""
+
+    # Literature control stiffnesses of the seed's figures 2.3-2.5 [N m/rad per m of span]
+    control_stiffness: tuple[tuple[str, float], ...] = (("low", 1e3), ("medium", 1e4), ("high", 1e5))
+    literature_gust_fraction: float = 0.9  # figs. 2.6-2.8: of the lowest of the three flutter speeds
+    literature_gust_t_end: float = 4.0  # [s]
+    literature_flutter_gust_t_end: float = 8.0  # [s] fig. 2.9, at the flutter speed
+    # Actuators: the root-locus zoom when the current loop is ideal [Hz], and the zoom's extent
+    ideal_current_bandwidth_hz: float = 1e4
+    zoom_fraction_of_current: float = 0.5  # poles slower than this fraction of the current loop
+    low_zoom_position_bandwidths: float = 4.0  # low view: poles slower than this many position bandwidths
+    low_zoom_default: float = 80.0  # [rad/s] the low view with given gains (no target bandwidth)
+    zoom_margin: float = 1.3
+    zoom_right: float = 0.2  # the right edge of a zoom, as a fraction of its left
+    freeplay_ratios: tuple[float, ...] = (1.2, 2.0, 5.0, 20.0)  # A/delta of the DF stiffness curves
+    compared_freeplay_ratios: tuple[float, float] = (2.0, 5.0)  # EMA against SHA through the freeplay
+    # Flutter: gust responses at fractions of the flutter speed (below, near and above)
+    gust_speed_fractions: tuple[float, ...] = (0.8, 0.97, 1.03)
+    gust_t_end: float = 4.0  # [s]
+    fft_speed_fractions: tuple[float, ...] = (0.4, 0.7, 0.9, 0.97)
+    fft_t_end: float = 8.0  # [s]
+    gust_by_actuator_fraction: float = 0.97  # figs. 4.35-4.43: of the lowest of the hinges' flutter speeds
+    # Freeplay
+    freeplay_gaps_deg: tuple[float, ...] = (0.3, 0.6, 1.0)  # the gaps studied besides none
+    validation_gap_deg: float = 0.3  # the gap of the freeplay section when the design has none
+    sine_ratios: tuple[float, ...] = (2.0, 5.0, 20.0)  # command amplitudes of the sine test, in delta
+    sine_hz: float = 2.0
+    sine_t_end: float = 24.0  # [s]
+    sine_dt: float = 1e-3  # [s]
+    sine_settled_from: float = 8.0  # [s]: 32 whole periods after the transient
+    sine_f_max: float = 25.0  # [Hz] of the sine test's spectrum
+    freeplay_gust_fraction: float = 0.9  # of the linear flutter speed
+    freeplay_gust_t_end: float = 10.0  # [s]
+    freeplay_spectrum_from: float = 3.0  # [s]
+    freeplay_gust_speeds: tuple[float, ...] = (0.45, 0.75, 0.97)  # of V_f: below the onset, in the LCO range
+    freeplay_speeds_t_end: float = 40.0  # [s]: near V_f the flutter-mode transient takes ~30 s to decay
+    freeplay_spectrum_window: float = 10.0  # [s]: the settled end of those responses
+    limit_gust_factor: float = 2.0  # the design gust times this, to show the EMA's limits at work
+    limits_t_end: float = 6.0  # [s]
+    # Failure
+    failure_damper_ratios: tuple[float, ...] = (0.9, 1.0, 2.0)  # times the minimum damper
+    failure_gust_fractions: tuple[float, ...] = (0.9, 1.0)  # of 1.15 V_D
+    failure_gust_t_end: float = 10.0  # [s]
+    failure_spectrum_from: float = 2.0  # [s]
