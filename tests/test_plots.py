@@ -100,29 +100,30 @@ def test_every_result_plot_draws_what_it_holds(literature, baseline):
         "validation": validate_lco(gap, speeds=np.array([60.0]), t_end=2.0),
     }
     for name, result in results.items():
-        fig, axes = result.plot()
-        assert fig is np.atleast_1d(axes).ravel()[0].figure, name
+        axes = result.plot()
+        fig = np.atleast_1d(axes).ravel()[0].figure
         assert _lines(axes), f"{name}: nothing drawn"
         plt.close(fig)
         # on axes given: drawn there, and those axes returned
         shape = np.shape(axes)
         given_fig, given = plt.subplots(*shape) if shape else plt.subplots()
-        fig, axes = result.plot(given)
+        axes = result.plot(given)
+        fig = np.atleast_1d(axes).ravel()[0].figure
         assert fig is given_fig and np.all(np.asarray(axes, dtype=object) == np.asarray(given, dtype=object)), name
         assert all(ax.get_lines() or ax.collections for ax in np.atleast_1d(given).ravel()), (
             f"{name}: an axis left empty"
         )
         plt.close(fig)
     # the data drawn are the arrays held (unit conversions as labelled)
-    fig, axes = gust.plot()
+    axes = gust.plot()
     np.testing.assert_allclose(axes[2].get_lines()[0].get_ydata(), np.degrees(gust.beta))
     np.testing.assert_allclose(axes[0].get_lines()[0].get_xdata(), gust.t)
-    fig, axes = nonlinear.plot()
+    axes = nonlinear.plot()
     np.testing.assert_allclose(axes[0].get_lines()[0].get_ydata(), nonlinear.z_tip * 1e3)
     assert "freeplay" in axes[0].get_title()
-    fig, axes = stiffness.plot()
+    axes = stiffness.plot()
     np.testing.assert_allclose(axes[0].get_lines()[0].get_ydata(), stiffness.magnitude("sha"))
-    fig, axes = sweep.plot()
+    axes = sweep.plot()
     frequencies = sorted(
         tuple(line.get_ydata()) for line in axes[0].get_lines() if len(line.get_ydata()) == sweep.speed.size
     )
@@ -144,9 +145,9 @@ def _drawn(ax, x, y) -> bool:
 
 
 def _check_actuator_plots(steps, loops, locus):
-    _, ax = steps.plot()
+    ax = steps.plot()
     assert _drawn(ax, steps.t, steps.beta[0])  # a command step: rad per rad, as held
-    _, axes = loops.plot()
+    axes = loops.plot()
     f = loops.frequency_hz
     for column, (open_, closed) in enumerate(
         [(loops.speed_open, loops.speed_closed), (loops.position_open, loops.position_closed)]
@@ -154,7 +155,7 @@ def _check_actuator_plots(steps, loops, locus):
         assert _drawn(axes[0, column], f, 20 * np.log10(np.abs(open_)))  # [dB]
         assert _drawn(axes[0, column], f, 20 * np.log10(np.abs(closed)))
         assert _drawn(axes[1, column], f, np.degrees(np.unwrap(np.angle(closed))))
-    _, ax = locus.plot()
+    ax = locus.plot()
     drawn = ax.collections[0].get_offsets()
     positive = np.broadcast_to(locus.gains[:, None], locus.loci.shape) > 0
     np.testing.assert_allclose(drawn[:, 0], locus.loci.real[positive])
@@ -164,17 +165,18 @@ def _check_actuator_plots(steps, loops, locus):
 
 
 def _check_analysis_plots(damper, lco, validation, spectrum):
-    _, axes = damper.plot()
+    axes = damper.plot()
     d = np.concatenate([damper.dampers, damper.detail_dampers])
     v = np.concatenate([damper.flutter_speeds, damper.detail_speeds])
     order = np.argsort(d, kind="stable")
     for ax in axes:  # no flutter in the sweep is drawn at the sweep's top speed
         assert _drawn(ax, d[order], np.minimum(v[order], damper.v_max))
-    _, ax = lco.plot()
+    assert lco.plot(title="our title", color="tab:olive").get_title() == "our title"  # keywords reach the drawing
+    ax = lco.plot()
     for branch in lco.branches:
         pts = [lco.points[i] for i in branch]
         assert _drawn(ax, [p.speed for p in pts], [p.amplitude_ratio for p in pts])
-    _, ax = validation.plot()
+    ax = validation.plot()
     sustained = [p for p in validation.points if p.sustained]
     died = [p for p in validation.points if not p.sustained]
     assert sustained or died
@@ -182,7 +184,7 @@ def _check_analysis_plots(damper, lco, validation, spectrum):
         assert _drawn(ax, [p.speed for p in sustained], [p.sim_amplitude_ratio for p in sustained])
     if died:  # drawn on the gap's edge, A/delta = 1
         assert _drawn(ax, [p.speed for p in died], [1.0] * len(died))
-    _, ax = spectrum.plot()  # the control rotation, computed in rad, drawn in degrees
+    ax = spectrum.plot()  # the control rotation, computed in rad, drawn in degrees
     keep = spectrum.frequency_hz <= 20.0
     assert _drawn(ax, spectrum.frequency_hz[keep], np.degrees(spectrum.amplitude[keep]))
     assert "deg" in ax.get_ylabel()

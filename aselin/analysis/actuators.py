@@ -8,7 +8,7 @@ EMA's gains from :mod:`aselin.analysis.loops`; results are frozen dataclasses, d
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 import control
 import numpy as np
@@ -19,9 +19,6 @@ from aselin.design import STAND_ALONE_KINDS, Design, check_design
 from aselin.errors import MAX_SAMPLES, POSITIVE_TIME, InputError, one_of
 from aselin.models.drive import actuator_drive
 from aselin.models.freeplay import deadzone_gain
-
-if TYPE_CHECKING:
-    from matplotlib.axes import Axes
 
 __all__ = [
     "FREQUENCY_HZ",
@@ -89,11 +86,11 @@ class StiffnessResult:
             out[label] = {"magnitude": self.magnitude(label).tolist(), "phase_deg": self.phase_deg(label).tolist()}
         return out
 
-    def plot(self, ax=None):
-        """Magnitude and phase of S on two new axes, or on ``ax`` (a pair): (figure, axes)."""
+    def plot(self, ax=None, **kwargs):
+        """Magnitude and phase of S on two new axes, or on ``ax`` (a pair); returns the axes."""
         from aselin.plots.actuators import plot_stiffness
 
-        return plot_stiffness(self, axes=ax)
+        return plot_stiffness(self, axes=ax, **kwargs)[1]
 
 
 def stiffness_of(sys: control.StateSpace, frequency_hz: np.ndarray) -> np.ndarray:
@@ -170,10 +167,10 @@ class StepResponse:
     beta: np.ndarray  # (len(labels), n) [rad] per unit input (rad, or N m)
     input_name: str  # "beta_cmd" [rad] or "T_ext" [N m]
 
-    def plot(self, ax: Axes | None = None):
+    def plot(self, ax=None, **kwargs):
         from aselin.plots.actuators import plot_step
 
-        return plot_step(self, ax=ax)
+        return plot_step(self, ax=ax, **kwargs)[1]
 
 
 def step_responses(
@@ -217,12 +214,12 @@ class LoopResponse:
     speed_phase_margin_deg: float
     position_phase_margin_deg: float
 
-    def plot(self, ax=None):
+    def plot(self, ax=None, **kwargs):
         """Bode of the speed loop (left) and the position loop (right) on a new 2 x 2 grid, or on
-        ``ax`` (2 x 2 axes: magnitude above phase, one column per loop): (figure, axes)."""
+        ``ax`` (2 x 2 axes: magnitude above phase, one column per loop); returns the axes."""
         from aselin.plots.actuators import plot_loop_bodes
 
-        return plot_loop_bodes(self, axes=ax)
+        return plot_loop_bodes(self, axes=ax, **kwargs)[1]
 
 
 def loop_responses(design: Design, frequency_hz: ArrayLike | None = None) -> LoopResponse:
@@ -257,10 +254,10 @@ class RootLocus:
     zeros: np.ndarray  # complex [1/s]
     design_poles: np.ndarray  # closed-loop poles at k = 1
 
-    def plot(self, ax: Axes | None = None):
+    def plot(self, ax=None, **kwargs):
         from aselin.plots.actuators import plot_root_locus
 
-        return plot_root_locus(self, ax=ax)
+        return plot_root_locus(self, ax=ax, **kwargs)[1]
 
 
 def _root_locus(name: str, open_loop: control.StateSpace) -> RootLocus:

@@ -133,11 +133,11 @@ class DamperResult:
             "curve": {"damper": self.dampers.tolist(), "flutter_speed": [speed(v) for v in self.flutter_speeds]},
         }
 
-    def plot(self, ax=None):
+    def plot(self, ax=None, **kwargs):
         """The curve and a zoom on the requirement, on two new axes or on ``ax`` (a pair)."""
         from aselin.plots.damper import plot_damper
 
-        return plot_damper([self], axes=ax)
+        return plot_damper([self], axes=ax, **kwargs)[1]
 
 
 def stable_up_to(design: Design, damper: float, speed: float, n: int = 400) -> bool:

@@ -146,11 +146,11 @@ class FlutterResult:
         }
 
     # Plotting lives in aselin.plots; these delegate and return the matplotlib objects.
-    def plot(self, ax=None):
-        """V-f (top) and V-g (bottom) on two new axes, or on ``ax`` (a pair of axes): (figure, axes)."""
+    def plot(self, ax=None, **kwargs):
+        """V-f (top) and V-g (bottom) on two new axes, or on ``ax`` (a pair); returns the axes."""
         from aselin.plots.flutter import plot_vf_vg
 
-        return plot_vf_vg(self, axes=ax)
+        return plot_vf_vg(self, axes=ax, **kwargs)[1]
 
 
 def speed_grid(design: Design) -> np.ndarray:

@@ -7,7 +7,7 @@ The response comes from python-control's exact-discretisation ``forced_response`
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 import control
 import numpy as np
@@ -24,9 +24,6 @@ from aselin.errors import (
     check_samples,
     one_of,
 )
-
-if TYPE_CHECKING:
-    from matplotlib.axes import Axes
 
 __all__ = [
     "GustResponse",
@@ -115,11 +112,11 @@ class GustResponse:
     def to_csv(self) -> str:
         return history_csv(self, ("w_gust_m_per_s", self.w_gust))
 
-    def plot(self, ax=None):
-        """z, theta and beta against time on three new axes, or on ``ax`` (three): (figure, axes)."""
+    def plot(self, ax=None, **kwargs):
+        """z, theta and beta against time on three new axes, or on ``ax`` (three); returns the axes."""
         from aselin.plots.gust import plot_gust_responses
 
-        return plot_gust_responses([self], axes=ax)
+        return plot_gust_responses([self], axes=ax, **kwargs)[1]
 
 
 def gust_response(
@@ -198,13 +195,13 @@ class Spectrum:
         """The frequency [Hz] of the spectrum's largest line above 0 Hz."""
         return float(self.frequency_hz[1 + int(np.argmax(self.amplitude[1:]))])
 
-    def plot(self, ax: Axes | None = None):
+    def plot(self, ax=None, **kwargs):
         """A displacement in mm on a linear axis; a rotation in degrees on a logarithmic one."""
         from aselin.plots.gust import plot_beta_spectra, plot_spectra
 
         if self.unit == "rad":
-            return plot_beta_spectra([self], ax=ax)
-        return plot_spectra([self], ax=ax)
+            return plot_beta_spectra([self], ax=ax, **kwargs)[1]
+        return plot_spectra([self], ax=ax, **kwargs)[1]
 
 
 def amplitude_spectrum(

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cache
-from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
@@ -33,9 +32,6 @@ from aselin.design import Design, DesignError, check_design, freeplay_hinge
 from aselin.errors import check_speeds
 from aselin.models.ase import ase_airspeed_model
 from aselin.models.freeplay import gain_amplitude
-
-if TYPE_CHECKING:
-    from matplotlib.axes import Axes
 
 __all__ = [
     "LcoPoint",
@@ -127,10 +123,10 @@ class LcoResult:
             "branches": [[position[i] for i in b] for b in self.branches],
         }
 
-    def plot(self, ax: Axes | None = None):
+    def plot(self, ax=None, **kwargs):
         from aselin.plots.lco import plot_lco
 
-        return plot_lco(self, ax=ax)
+        return plot_lco(self, ax=ax, **kwargs)[1]
 
 
 def link_branches(points: list[LcoPoint], speeds: np.ndarray) -> tuple[tuple[int, ...], ...]:

@@ -16,7 +16,7 @@ import numpy as np
 
 from aselin.design import Design, DesignError, check_design
 from aselin.errors import AIRSPEED
-from aselin.models.aero import StripCoefficients, strip_coefficients
+from aselin.models.aero import strip_coefficients
 from aselin.models.airspeed import AirspeedModel
 
 __all__ = ["WingMatrices", "surface_inertia", "wing_airspeed_model", "wing_lti", "wing_matrices"]
@@ -38,7 +38,6 @@ class WingMatrices:
     gust: np.ndarray  # g: generalised gust force per (rho V w_gust)
     lift: np.ndarray  # total static lift per (1/2 rho V^2) and per unit coordinate [m^2/unit]
     rho: float  # air density [kg/m^3]
-    coefficients: StripCoefficients
 
     @property
     def n(self) -> int:
@@ -122,7 +121,6 @@ def wing_matrices(design: Design, *, hinge_spring: bool = True, hinge_inertia: f
         gust=gust,
         lift=lift,
         rho=aero.rho,
-        coefficients=k,
     )
 
 

@@ -20,7 +20,7 @@ from aselin.analysis.actuators import (
 from aselin.analysis.loops import LoopDesign, design_loops
 from aselin.design import STAND_ALONE_KINDS, Design
 from aselin.models.ema import RIGID_FACTOR
-from aselin.plots.actuators import plot_loop_bode, plot_root_locus, plot_stiffness
+from aselin.plots.actuators import plot_loop_bode, plot_root_locus, plot_step, plot_stiffness
 from aselin.plots.style import actuator_name
 from aselin.report.page import FigureEntry, ReportSection, Row, Table, save_figure
 from aselin.report.settings import ReportSettings
@@ -309,7 +309,7 @@ def _ema_figures(
         steps = step_responses(design, input_name)
         figures.append(
             save_figure(
-                steps.plot()[0],
+                plot_step(steps)[0],
                 out,
                 f"fig_{number}_ema_{what}_step.png",
                 f"Seed fig. {number.replace('_', '.')}: EMA output rotation after a unit {what} step, "
@@ -331,7 +331,7 @@ def _ema_figures(
         steps = step_responses(design, input_name, rigid_ema=True)
         figures.append(
             save_figure(
-                steps.plot()[0],
+                plot_step(steps)[0],
                 out,
                 f"fig_{number}_ema_{what}_step_mechanical_mode.png",
                 f"Seed fig. {number.replace('_', '.')}: unit {what} step with and without the first mechanical mode.",

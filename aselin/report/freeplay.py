@@ -16,6 +16,7 @@ from aselin.plots.gust import (
     plot_limited_response,
     plot_spectra,
 )
+from aselin.plots.lco import plot_lco
 from aselin.plots.style import actuator_name
 from aselin.report.format import number_text, percent_text, speed_text
 from aselin.report.page import FigureEntry, ReportSection, Row, Table, save_figure
@@ -62,7 +63,7 @@ def _validation(
         }
         figures.append(
             save_figure(
-                validation.plot()[0],
+                plot_lco(validation.df, validation=validation)[0],
                 out,
                 f"fig_lco_{kind}.png",
                 f"DF LCO branches of the {actuator_name(kind)} hinge (stable solid, unstable dashed) with the "

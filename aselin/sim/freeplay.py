@@ -92,11 +92,11 @@ class NonlinearResponse:
     def to_csv(self) -> str:
         return history_csv(self, ("relative_rotation_rad", self.relative))
 
-    def plot(self, ax=None):
-        """z, theta and beta against time on three new axes, or on ``ax`` (three): (figure, axes)."""
+    def plot(self, ax=None, **kwargs):
+        """z, theta and beta against time on three new axes, or on ``ax`` (three); returns the axes."""
         from aselin.plots.gust import plot_gust_responses
 
-        return plot_gust_responses([self], axes=ax)
+        return plot_gust_responses([self], axes=ax, **kwargs)[1]
 
 
 def _extract_lco(t: np.ndarray, delta_t: np.ndarray, half_gap: float) -> Lco:

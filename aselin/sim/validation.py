@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -11,9 +10,6 @@ from aselin.analysis.flutter import flutter_sweep
 from aselin.analysis.lco import LcoResult, lco_analysis
 from aselin.design import Design, DesignError, check_design
 from aselin.sim.freeplay import simulate_freeplay
-
-if TYPE_CHECKING:
-    from matplotlib.axes import Axes
 
 __all__ = ["GustOnset", "LcoValidation", "ValidationPoint", "flutter_branch_onset", "gust_onsets", "validate_lco"]
 
@@ -94,10 +90,10 @@ class LcoValidation:
             "disagreements": list(self.disagreements),
         }
 
-    def plot(self, ax: Axes | None = None):
+    def plot(self, ax=None, **kwargs):
         from aselin.plots.lco import plot_lco
 
-        return plot_lco(self.df, ax=ax, validation=self)
+        return plot_lco(self.df, ax=ax, validation=self, **kwargs)[1]
 
 
 def largest_stable(df: LcoResult, speed: float) -> tuple[float | None, float | None]:
