@@ -153,6 +153,7 @@ def test_loops_json_contract(capsys):
         "speed_phase_margin_deg",
         "position_phase_margin_deg",
         "closed_loop_min_damping",
+        "speed_max_sensitivity",  # the sensitivity peak, which the targets bound, since issue 12
     }
     assert set(out["solver"]) == {"status", "iterations"}
     assert out["targets"]["speed_bandwidth_hz"] == 15.0

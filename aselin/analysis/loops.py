@@ -159,13 +159,8 @@ class LoopFigures:
     speed_max_sensitivity: float  # [-], peak |1/(1+L_s)|
 
     def to_json(self) -> dict[str, float]:
-        return {
-            "speed_bandwidth_hz": self.speed_bandwidth_hz,
-            "position_bandwidth_hz": self.position_bandwidth_hz,
-            "speed_phase_margin_deg": self.speed_phase_margin_deg,
-            "position_phase_margin_deg": self.position_phase_margin_deg,
-            "closed_loop_min_damping": self.closed_loop_min_damping,
-        }
+        """Every figure, by its field name (the sensitivity peak included)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
 
 @dataclass(frozen=True)
