@@ -1,0 +1,246 @@
+"""One function per subcommand: read the design, call the library, print JSON or a text table."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from aselin.analysis.flutter import flutter_sweep
+from aselin.cli.tables import damper_table, flutter_table, loops_table, stiffness_table, value_text
+from aselin.design import (
+    STAND_ALONE_KINDS,
+    Design,
+    load_design,
+    parse_override,
+)
+from aselin.errors import (
+    Bound,
+)
+from aselin.outputs import check_csv_target, check_report_dir, write_csv
+
+T_END = Bound(0.0, 3600.0, low_open=True, unit="s", why="an hour of simulated time")
+BETA0_DEG = Bound(-30.0, 30.0, unit="deg", why="the models are linear in the surface rotation: small angles")
+NONLINEAR_T_END = 20.0  # [s] default of simulate --nonlinear
+
+
+def _load(args: argparse.Namespace, path: str | None = None) -> Design:
+    """The design file ``path`` (default: the DESIGN argument) with the command's overrides."""
+    overrides: dict[str, object] = dict(parse_override(text) for text in args.set)
+    for flag, key in (("v_min", "sweep.v_min"), ("v_max", "sweep.v_max"), ("n", "sweep.n")):
+        value = getattr(args, flag, None)
+        if value is not None:
+            overrides[key] = value
+    return load_design(args.design if path is None else path, overrides or None)
+
+
+def cmd_flutter(args: argparse.Namespace) -> int:
+    design = _load(args)
+    result = flutter_sweep(design, actuator=args.actuator)
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2))
+    else:
+        print(flutter_table(result, design, args.actuator or design.actuator))
+    return 0
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from aselin.analysis.gust import gust_response
+
+    design = _load(args)
+    if args.csv is not None:
+        check_csv_target(args.csv, [args.design], key="--csv")
+    if args.nonlinear:
+        return _simulate_nonlinear(args, design)
+    result = gust_response(
+        design,
+        args.speed,
+        actuator=args.actuator,
+        amplitude=args.gust_amplitude,
+        length=args.gust_length,
+        t_end=args.t_end,
+    )
+    if args.csv is not None:
+        write_csv(args.csv, result.to_csv(), [args.design], key="--csv")
+    if args.json:
+        print(json.dumps(result.to_json()))
+    else:
+        p = result.peaks
+        print(
+            f"{design.source or design.name}: {result.actuator} hinge at V = {result.speed:g} m/s, "
+            f"1-cosine gust w_0 = {result.amplitude:g} m/s, L_g = {result.length:g} m, "
+            f"{result.t[-1]:g} s simulated (linear)\n"
+            f"  peak z_tip      {p.z_tip * 1e3:+.3f} mm (down)\n"
+            f"  peak theta_tip  {np.degrees(p.theta_tip):+.4f} deg (nose up)\n"
+            f"  peak beta       {np.degrees(p.beta):+.4f} deg (trailing edge down)"
+            + (
+                f"\n  WARNING: the linear model is unstable at {result.speed:g} m/s: the response grows without "
+                "bound and these peaks are only those of the simulated time"
+                if result.linearly_unstable
+                else ""
+            )
+            + (f"\n  time histories written to {args.csv}" if args.csv else "")
+        )
+    return 0
+
+
+def cmd_loops(args: argparse.Namespace) -> int:
+    from aselin.analysis.loops import design_loops
+
+    result = design_loops(_load(args))
+    print(json.dumps(result.to_json(), indent=2) if args.json else loops_table(result))
+    return 0
+
+
+def cmd_stiffness(args: argparse.Namespace) -> int:
+    from aselin.analysis.actuators import dynamic_stiffness
+
+    kinds = STAND_ALONE_KINDS if args.actuator == "both" else (args.actuator,)
+    result = dynamic_stiffness(_load(args), kinds)
+    print(json.dumps(result.to_json()) if args.json else stiffness_table(result))
+    return 0
+
+
+def cmd_damper(args: argparse.Namespace) -> int:
+    from aselin.analysis.damper import damper_design
+
+    result = damper_design(_load(args))
+    print(json.dumps(result.to_json()) if args.json else damper_table(result))
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    def progress(msg: str) -> None:
+        print(msg, file=sys.stderr, flush=True)
+
+    inputs = [args.design] if args.compare is None else list(args.compare)
+    check_report_dir(args.out, inputs, key="--out")
+    if args.compare is not None:
+        from aselin.report.compare import write_comparison
+
+        a, b = (_load(args, path) for path in args.compare)
+        out = write_comparison(a, b, Path(args.out), progress=progress)
+        print(f"comparison written to {out}", file=sys.stderr)
+        return 0
+    from aselin.report import write_report
+
+    out = write_report(_load(args), Path(args.out), progress=progress)
+    print(f"report written to {out}", file=sys.stderr)
+    return 0
+
+
+def _simulate_nonlinear(args: argparse.Namespace, design: Design) -> int:
+    from aselin.sim.freeplay import simulate_freeplay
+
+    amplitude = args.gust_amplitude
+    if amplitude is None and args.beta0_deg is None and design.gust is not None:
+        amplitude = design.gust.amplitude
+    result = simulate_freeplay(
+        design,
+        args.speed,
+        actuator=args.actuator,
+        beta0=float(np.radians(args.beta0_deg or 0.0)),
+        gust_amplitude=amplitude,
+        gust_length=args.gust_length,
+        t_end=NONLINEAR_T_END if args.t_end is None else args.t_end,
+        saturate=args.limits,
+    )
+    lco = result.lco
+    if args.csv is not None:
+        write_csv(args.csv, result.to_csv(), [args.design], key="--csv")
+    if args.json:
+        print(json.dumps(result.to_json()))
+    else:
+        freq = "none (died out)" if lco.frequency_hz is None else f"{lco.frequency_hz:.3f} Hz"
+        print(
+            f"{design.source or design.name}: nonlinear, {result.actuator} hinge with {design.freeplay.gap_deg:g} deg "
+            f"freeplay at V = {result.speed:g} m/s, {result.t[-1]:g} s, {result.switches.size} gap switchings\n"
+            f"  settled cycle: A/delta = {lco.amplitude_ratio:.4f} ({lco.amplitude_deg:.4f} deg), {freq}"
+            + ("" if lco.settled else " (not settled)")
+            + (
+                ""
+                if result.limit_use is None
+                else f"\n  EMA peak current demand {100 * result.limit_use[0]:.0f} % of its limit, "
+                f"peak speed demand {100 * result.limit_use[1]:.0f} % of its limit"
+                + (
+                    (" (the limits were applied)" if result.saturated else " -- limits NOT applied (--no-limits)")
+                    if result.limits_reached
+                    else ""
+                )
+            )
+        )
+    return 0
+
+
+def cmd_lco(args: argparse.Namespace) -> int:
+    from aselin.analysis.lco import lco_analysis
+
+    design = _load(args)
+    result = lco_analysis(design, actuator=args.actuator, speeds=args.speeds)
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2))
+        return 0
+    lines = [
+        f"{design.source or design.name}: {result.actuator} hinge, freeplay {result.gap_deg:g} deg, "
+        f"linear flutter {value_text(result.linear_flutter_speed, 'm/s')}",
+        f"  LCO onset {value_text(result.onset_speed, 'm/s')}; amplitude ratio A/delta of the relative rotation",
+        "    speed [m/s]   A/delta   A [deg]   frequency [Hz]   stable",
+    ]
+    unstable = set(result.unstable_speeds)
+    for v in result.speeds:
+        here = [p for p in result.points if p.speed == v]
+        if float(v) in unstable:
+            lines.append(f"    {v:11.2f}  linear model unstable here: any large enough motion grows, no bounded cycle")
+        elif not here:
+            lines.append(f"    {v:11.2f}  no cycle")
+        for p in here:
+            amp = "-" if p.amplitude_deg is None else f"{p.amplitude_deg:.4f}"
+            lines.append(
+                f"    {p.speed:11.2f}  {p.amplitude_ratio:8.4f}  {amp:>8}  {p.frequency_hz:15.3f}   {p.stable}"
+            )
+    print("\n".join(lines))
+    return 0
+
+
+def cmd_validate_lco(args: argparse.Namespace) -> int:
+    from aselin.sim.validation import validate_lco
+
+    result = validate_lco(_load(args), actuator=args.actuator)
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2))
+        return 0
+
+    def pct(x: float | None) -> str:
+        return "-" if x is None else f"{100 * x:+.1f} %"
+
+    def size(x: float | None) -> str:
+        return "-" if x is None else f"{100 * x:.1f} %"
+
+    lines = [
+        f"DF against nonlinear simulation ({result.t_end:g} s from beta0 = 2, 4, 8, 16 delta; largest settled cycle), "
+        f"{result.df.actuator} hinge, "
+        f"{result.df.gap_deg:g} deg freeplay",
+        "    speed [m/s]  DF A/delta  sim A/delta  DF f [Hz]  sim f [Hz]  amplitude err  frequency err",
+    ]
+    for p in result.points:
+
+        def num(x: float | None, fmt: str) -> str:
+            return "-" if x is None else format(x, fmt)
+
+        lines.append(
+            f"    {p.speed:11.2f}  {num(p.df_amplitude_ratio, '10.4f')}  "
+            f"{p.sim_amplitude_ratio:10.4f}{' *'[not p.settled]}  "
+            f"{num(p.df_frequency_hz, '9.3f')}  {num(p.sim_frequency_hz, '10.3f')}  {pct(p.amplitude_error):>13}  "
+            f"{pct(p.frequency_error):>13}"
+        )
+    lines.append(
+        f"  largest errors (magnitude): amplitude {size(result.max_amplitude_error)}, "
+        f"frequency {size(result.max_frequency_error)}"
+    )
+    if not all(p.settled for p in result.points):
+        lines.append(f"  * no start settled within {result.t_end:g} s: the last window of a transient, not compared")
+    print("\n".join(lines))
+    return 0

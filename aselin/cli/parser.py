@@ -1,0 +1,237 @@
+"""The command line's grammar: subcommands, flags, their types and how they may combine."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from collections.abc import Callable
+
+import numpy as np
+
+from aselin.cli import commands
+from aselin.cli.commands import BETA0_DEG, NONLINEAR_T_END, T_END
+from aselin.design import (
+    ACTUATOR_KINDS,
+    FREEPLAY_KINDS,
+    SECTIONS,
+    STAND_ALONE_KINDS,
+)
+from aselin.errors import (
+    AIRSPEED,
+    FLIGHT_SPEED,
+    MAX_SPEEDS,
+    MAX_SWEEP_POINTS,
+    Bound,
+    InputError,
+    check_speeds,
+)
+
+EXIT_INPUT_ERROR = 2
+
+
+def _add_design_arguments(parser: argparse.ArgumentParser, sweep_flags: bool, *, optional: bool = False) -> None:
+    parser.add_argument("design", nargs="?" if optional else None, help="design file (TOML)")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a design key by its dotted path, e.g. --set control_surface.stiffness_per_span=1e5",
+    )
+    if sweep_flags:
+        parser.add_argument("--v-min", dest="v_min", type=_number(AIRSPEED), metavar="X", help="lowest airspeed [m/s]")
+        parser.add_argument(
+            "--v-max", dest="v_max", type=_number(FLIGHT_SPEED), metavar="Y", help="highest airspeed [m/s]"
+        )
+        parser.add_argument(
+            "--n", type=_count(3, MAX_SWEEP_POINTS), metavar="N", help="number of airspeeds on the grid"
+        )
+
+
+def _add_actuator_argument(parser: argparse.ArgumentParser, *, failed: bool = True) -> None:
+    """--actuator; ``failed``: the failed EMA too (not where freeplay is modelled)."""
+    parser.add_argument(
+        "--actuator",
+        choices=ACTUATOR_KINDS if failed else FREEPLAY_KINDS,
+        help="what holds the surface (default: [hinge] actuator)",
+    )
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (argparse alone prints the usage first)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_INPUT_ERROR, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
+def _float_flag(check: Callable[[float], str | None], suffix: str = "") -> Callable[[str], float]:
+    """An argparse type: a finite number that ``check`` accepts (``suffix`` follows its message)."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = None
+        expected = "a finite number" if value is None else check(value)
+        if expected is not None:
+            raise argparse.ArgumentTypeError(f"got {text!r}, expected {expected}{suffix}")
+        return value
+
+    return parse
+
+
+def _number(bound: Bound) -> Callable[[str], float]:
+    """An argparse type: a finite number within ``bound``."""
+    return _float_flag(bound.check)
+
+
+def _count(low: int, high: int) -> Callable[[str], int]:
+    """An argparse type: an integer from ``low`` to ``high``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"got {text!r}, expected an integer from {low} to {high:,}")
+        return value
+
+    return parse
+
+
+def _design_field(section: str, name: str) -> Callable[[str], float]:
+    """An argparse type checked like the design key ``section.name`` (same range, same unit)."""
+    spec = next(f for f in dataclasses.fields(SECTIONS[section][0]) if f.name == name)
+    return _float_flag(spec.metadata["check"], f" [{spec.metadata['unit']}] (as {section}.{name})")
+
+
+def _speeds(text: str) -> np.ndarray:
+    """An argparse type: comma-separated airspeeds [m/s]."""
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"got {text!r}, expected comma-separated airspeeds [m/s]") from None
+    try:
+        return check_speeds("--speeds", values)
+    except InputError as err:
+        raise argparse.ArgumentTypeError(err.detail) from None
+
+
+def _json_flag(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print only JSON on stdout")
+
+
+def _add_simulate(sub) -> None:
+    p = sub.add_parser("simulate", help="linear response to the 1-cosine gust at one airspeed")
+    _add_design_arguments(p, sweep_flags=False)
+    p.add_argument("--speed", type=_number(AIRSPEED), required=True, metavar="V", help="airspeed [m/s]")
+    _add_actuator_argument(p)
+    p.add_argument(
+        "--gust-amplitude",
+        type=_design_field("gust", "amplitude"),
+        metavar="W",
+        help="gust amplitude w_0 [m/s] (default: [gust])",
+    )
+    p.add_argument(
+        "--gust-length", type=_design_field("gust", "length"), metavar="L", help="gust length L_g [m] (default: [gust])"
+    )
+    p.add_argument(
+        "--t-end",
+        type=_number(T_END),
+        metavar="T",
+        help=f"simulated time [s] (default: max(5, 4 L_g/V); {NONLINEAR_T_END:g} with --nonlinear)",
+    )
+    _json_flag(p)
+    p.add_argument("--csv", metavar="FILE", help="also write the time histories as CSV")
+    p.add_argument("--nonlinear", action="store_true", help="with the hinge freeplay of [freeplay] (gap > 0)")
+    p.add_argument(
+        "--beta0-deg",
+        type=_number(BETA0_DEG),
+        metavar="X",
+        help="initial surface rotation [deg] (with --nonlinear)",
+    )
+    p.add_argument(
+        "--no-limits",
+        dest="limits",
+        action="store_false",
+        help="EMA with --nonlinear: keep its current and speed commands unlimited (linear loops)",
+    )
+    p.set_defaults(run=commands.cmd_simulate, subparser=p)
+
+
+def _add_report(sub) -> None:
+    p = sub.add_parser("report", help="write the report (PNG and SVG figures, index.html, summary.json)")
+    _add_design_arguments(p, sweep_flags=False, optional=True)
+    p.add_argument(
+        "--compare",
+        nargs=2,
+        metavar=("A", "B"),
+        help="instead of DESIGN: the reports of two design files and their comparison (--set applies to both)",
+    )
+    p.add_argument("--out", required=True, metavar="DIR", help="report directory, replaced atomically")
+    p.set_defaults(run=commands.cmd_report, subparser=p)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="aselin", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("flutter", help="flutter, divergence and reversal speeds of a design")
+    _add_design_arguments(p, sweep_flags=True)
+    _add_actuator_argument(p)
+    _json_flag(p)
+    p.set_defaults(run=commands.cmd_flutter, subparser=p)
+
+    _add_simulate(sub)
+
+    p = sub.add_parser("lco", help="limit cycles of the hinge freeplay by describing function")
+    _add_design_arguments(p, sweep_flags=False)
+    _add_actuator_argument(p, failed=False)
+    p.add_argument(
+        "--speeds", type=_speeds, metavar="A,B,C", help=f"exactly these airspeeds [m/s] (at most {MAX_SPEEDS:,})"
+    )
+    _json_flag(p)
+    p.set_defaults(run=commands.cmd_lco, subparser=p)
+
+    p = sub.add_parser("validate-lco", help="describing function against nonlinear simulation at 8 speeds")
+    _add_design_arguments(p, sweep_flags=False)
+    _add_actuator_argument(p, failed=False)
+    _json_flag(p)
+    p.set_defaults(run=commands.cmd_validate_lco, subparser=p)
+
+    p = sub.add_parser("loops", help="design (or check) the EMA speed and position loops")
+    _add_design_arguments(p, sweep_flags=False)
+    _json_flag(p)
+    p.set_defaults(run=commands.cmd_loops, subparser=p)
+
+    p = sub.add_parser("stiffness", help="dynamic stiffness S(jw) of the EMA and/or SHA")
+    _add_design_arguments(p, sweep_flags=False)
+    p.add_argument("--actuator", choices=[*STAND_ALONE_KINDS, "both"], default="both")
+    _json_flag(p)
+    p.set_defaults(run=commands.cmd_stiffness, subparser=p)
+
+    p = sub.add_parser("damper", help="failed EMA: flutter speed against the hinge damper, and the minimum damper")
+    _add_design_arguments(p, sweep_flags=False)
+    _json_flag(p)
+    p.set_defaults(run=commands.cmd_damper, subparser=p)
+
+    _add_report(sub)
+    return parser
+
+
+def usage_errors(args: argparse.Namespace) -> str | None:
+    """Flags that the command line combines wrongly: argparse's own error, before any design is read."""
+    if args.command == "simulate":
+        if not args.nonlinear:
+            if args.beta0_deg is not None:
+                return "argument --beta0-deg: an initial surface rotation needs --nonlinear"
+            if not args.limits:
+                return "argument --no-limits: the actuator limits are only simulated with --nonlinear"
+            if args.speed == 0:
+                return "argument --speed: got 0.0, expected a positive airspeed [m/s]: the gust is carried by the flow"
+        elif args.actuator is not None and args.actuator not in FREEPLAY_KINDS:
+            return f"argument --actuator: got {args.actuator!r}, expected 'spring', 'ema' or 'sha' with --nonlinear"
+    if args.command == "report" and (args.design is None) == (args.compare is None):
+        return "expected a DESIGN file or --compare A B, exactly one of them"
+    return None

@@ -1,0 +1,151 @@
+"""The human-readable answers of the subcommands (``--json`` prints the results' own ``to_json()``)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from aselin.analysis.flutter import FlutterResult
+from aselin.design import (
+    ACTUATOR_NAMES,
+    CLEARANCE_LABEL,
+    Design,
+)
+
+if TYPE_CHECKING:
+    from aselin.analysis.actuators import StiffnessResult
+    from aselin.analysis.damper import DamperResult
+    from aselin.analysis.loops import LoopDesign
+
+
+def value_text(value: float | None, unit: str, digits: int = 2) -> str:
+    return "none in range" if value is None else f"{value:.{digits}f} {unit}"
+
+
+def clearance_verdict(result: FlutterResult, clearance: float) -> str:
+    """The margin of the lowest instability (flutter or divergence) to the clearance speed, or
+    why there is none: free up to the clearance, or a sweep that stops short of it."""
+    found = [(v, what) for v, what in ((result.flutter_speed, "flutter"), (result.divergence_speed, "divergence")) if v]
+    found += [(0.0, "flutter")] if result.flutter_speed == 0.0 else []
+    top = float(result.speed[-1])
+    if found:
+        speed, what = min(found)
+        return f"{clearance:.2f} m/s: margin {100 * (speed / clearance - 1):+.1f} % ({what} at {speed:.2f} m/s)"
+    if top < clearance:
+        return f"{clearance:.2f} m/s: NOT CLEARED, the sweep stops at {top:g} m/s, below it"
+    return f"{clearance:.2f} m/s: flutter and divergence free up to {top:g} m/s"
+
+
+def flutter_table(result: FlutterResult, design: Design, actuator: str | None = None) -> str:
+    """The human-readable answer of ``aselin flutter``."""
+    cs = design.control_surface
+    if cs is None:
+        model = "binary bending-torsion model"
+    elif actuator in (None, "spring"):
+        model = f"3-DoF model, hinge spring k_beta = {cs.stiffness_per_span:g} N m/rad per m"
+    else:
+        model = f"3-DoF model, surface driven by the {ACTUATOR_NAMES.get(actuator, actuator)}"
+    v_min = float(result.speed[0])
+    flutter = value_text(result.flutter_speed, "m/s")
+    if result.flutter is not None:
+        flutter += f"  at {result.flutter_frequency_hz:.3f} Hz"
+        if result.flutter_speed == v_min and result.unstable_at_v_min:
+            flutter += " or lower: unstable already at the lowest swept speed"
+    lines = [
+        f"{design.source or design.name}: {model}",
+        f"sweep {v_min:g} to {result.speed[-1]:g} m/s on {result.speed.size} speeds; "
+        "crossings located to 1e-6 relative",
+        "",
+        f"  flutter speed      {flutter}",
+        f"  divergence speed   {value_text(result.divergence_speed, 'm/s')}",
+        "  reversal speed     "
+        + ("no control surface" if cs is None else value_text(result.reversal_speed, "m/s") + " (static, exact)"),
+    ]
+    if result.unstable_at_start:
+        names = ", ".join(f"{p} ({result.mode_labels[p]})" for p in result.unstable_at_start)
+        lines.append(f"  WARNING: unstable already at {v_min:g} m/s: mode {names}")
+    if design.clearance_speed is not None:
+        lines.append(f"  {CLEARANCE_LABEL}           {clearance_verdict(result, design.clearance_speed)}")
+    if result.crossings:
+        lines += ["", "  crossings", "    speed [m/s]  frequency [Hz]  mode            kind"]
+        for c in result.crossings:
+            mode = f"{c.mode} ({result.mode_labels[c.mode]})"
+            lines.append(f"    {c.speed:11.3f}  {c.frequency_hz:14.3f}  {mode:<14}  {c.kind}")
+    return "\n".join(lines)
+
+
+def loops_table(result: LoopDesign) -> str:
+    """The human-readable answer of ``aselin loops``."""
+    g, a = result.gains, result.achieved
+    t = result.targets
+    lines = [
+        "EMA loop gains" + (" (designed with CasADi/IPOPT: " + result.solver_status + ")" if t else " (given)"),
+        f"  speed_kp     {g.speed_kp:.6g} A s/rad",
+        f"  speed_ki     {g.speed_ki:.6g} A/rad",
+        f"  position_kp  {g.position_kp:.6g} 1/s",
+        "",
+        "  figure                          target      achieved (python-control)",
+    ]
+
+    def row(label: str, target: str, value: float, unit: str) -> str:
+        return f"  {label:<30}  {target:<10}  {value:.4g} {unit}"
+
+    lines += [
+        row("speed-loop bandwidth", f"{t.speed_bandwidth_hz:g} Hz" if t else "-", a.speed_bandwidth_hz, "Hz"),
+        row("position-loop bandwidth", f"{t.position_bandwidth_hz:g} Hz" if t else "-", a.position_bandwidth_hz, "Hz"),
+        row("speed-loop phase margin", f">= {t.phase_margin_deg:g}" if t else "-", a.speed_phase_margin_deg, "deg"),
+        row(
+            "position-loop phase margin", f">= {t.phase_margin_deg:g}" if t else "-", a.position_phase_margin_deg, "deg"
+        ),
+        row("speed-loop sensitivity peak", f"<= {t.max_sensitivity:g}" if t else "-", a.speed_max_sensitivity, ""),
+        row("least closed-loop damping", "-", a.closed_loop_min_damping, ""),
+    ]
+    return "\n".join(lines)
+
+
+def stiffness_table(result: StiffnessResult) -> str:
+    """S(jw) at a few frequencies, for ``aselin stiffness``."""
+    picks = [0.1, 1.0, 3.0, 10.0, 30.0, 100.0]
+    lines = ["dynamic stiffness S = T_ext/beta_act (beta_cmd = 0): magnitude [N m/rad], phase [deg]", ""]
+    lines.append("  frequency [Hz]" + "".join(f"  {label:>24}" for label in result.labels))
+    for f in picks:
+        k = int(np.argmin(np.abs(np.log(result.frequency_hz / f))))
+        cells = "".join(
+            f"  {result.magnitude(label)[k]:>14.4g} {result.phase_deg(label)[k]:>+8.1f}" for label in result.labels
+        )
+        lines.append(f"  {result.frequency_hz[k]:>14.3g}{cells}")
+    return "\n".join(lines)
+
+
+def damper_table(result: DamperResult) -> str:
+    """The damper curve and the minimum damper, for ``aselin damper``."""
+
+    def speed(v: float) -> str:
+        return f"none below {result.v_max:g} m/s" if not np.isfinite(v) else f"{v:.2f} m/s"
+
+    lines = [
+        f"failed EMA, {result.failure_label}: flutter speed against the hinge damper D",
+        f"  required ({CLEARANCE_LABEL})   {result.required_speed:.2f} m/s",
+        f"  no damper             {speed(result.undamped_flutter_speed)}",
+    ]
+    if result.achievable:
+        below = "" if result.below_fails is None else f", with 0.9 x it: {'un' * result.below_fails}stable"
+        lines.append(
+            f"  minimum damper        {result.min_damper:.4g} N m s/rad "
+            f"(flutter {speed(result.min_damper_flutter_speed)}); "
+            f"eigenvalues stable up to {CLEARANCE_LABEL}: {'yes' if result.confirmed else 'NO'}{below}"
+        )
+    else:
+        lines.append(
+            f"  NOT ACHIEVABLE: no damper up to {result.dampers[-1]:g} N m s/rad keeps the model flutter free up to "
+            f"{CLEARANCE_LABEL}; the best flutter speed reached is {speed(result.best_speed)}"
+        )
+    shape = "monotonic" if result.monotonic else "not monotonic"
+    low_d, low_v = result.lowest
+    if low_v < result.undamped_flutter_speed:
+        shape += f": a little damping is worse than none (lowest {speed(low_v)} at D = {low_d:.3g} N m s/rad)"
+    lines.append(f"  the curve is {shape}")
+    lines += ["", "    damper [N m s/rad]   flutter speed"]
+    lines += [f"    {d:18.4g}   {speed(v)}" for d, v in zip(result.dampers, result.flutter_speeds, strict=True)]
+    return "\n".join(lines)
