@@ -118,3 +118,17 @@ def test_report_command_needs_one_design_or_a_pair(tmp_path, capsys):
     assert main(["report", lit, "--compare", lit, lit, "--out", str(tmp_path / "r")]) == 2
     assert "a DESIGN file or --compare A B, exactly one" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
+
+
+def test_progress_on_a_terminal_and_quiet(capsys, monkeypatch):
+    """A long command shows a progress bar on a terminal (stderr only, stdout stays the answer) and
+    nothing with --quiet; off a terminal only the report logs its steps."""
+    args = ["loops", str(DESIGNS / "baseline.toml"), "--json"]
+    assert main([*args, "--quiet"]) == 0
+    quiet = capsys.readouterr()
+    assert quiet.err == ""
+    monkeypatch.setattr("sys.stderr.isatty", lambda: True)
+    assert main(args) == 0
+    shown = capsys.readouterr()
+    assert json.loads(shown.out) == json.loads(quiet.out)
+    assert "EMA loop design" in shown.err

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from aselin.analysis.flutter import flutter_sweep
+from aselin.cli.progress import progress
 from aselin.cli.tables import damper_table, flutter_table, loops_table, stiffness_table, value_text
 from aselin.design import (
     STAND_ALONE_KINDS,
@@ -39,7 +40,8 @@ def _load(args: argparse.Namespace, path: str | None = None) -> Design:
 
 def cmd_flutter(args: argparse.Namespace) -> int:
     design = _load(args)
-    result = flutter_sweep(design, actuator=args.actuator)
+    with progress("flutter sweep", quiet=args.quiet):
+        result = flutter_sweep(design, actuator=args.actuator)
     if args.json:
         print(json.dumps(result.to_json(), indent=2))
     else:
@@ -55,14 +57,15 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         check_csv_target(args.csv, [args.design], key="--csv")
     if args.nonlinear:
         return _simulate_nonlinear(args, design)
-    result = gust_response(
-        design,
-        args.speed,
-        actuator=args.actuator,
-        amplitude=args.gust_amplitude,
-        length=args.gust_length,
-        t_end=args.t_end,
-    )
+    with progress("linear gust response", quiet=args.quiet):
+        result = gust_response(
+            design,
+            args.speed,
+            actuator=args.actuator,
+            amplitude=args.gust_amplitude,
+            length=args.gust_length,
+            t_end=args.t_end,
+        )
     if args.csv is not None:
         write_csv(args.csv, result.to_csv(), [args.design], key="--csv")
     if args.json:
@@ -90,7 +93,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 def cmd_loops(args: argparse.Namespace) -> int:
     from aselin.analysis.loops import design_loops
 
-    result = design_loops(_load(args))
+    design = _load(args)
+    with progress("EMA loop design (CasADi)", quiet=args.quiet):
+        result = design_loops(design)
     print(json.dumps(result.to_json(), indent=2) if args.json else loops_table(result))
     return 0
 
@@ -99,7 +104,9 @@ def cmd_stiffness(args: argparse.Namespace) -> int:
     from aselin.analysis.actuators import dynamic_stiffness
 
     kinds = STAND_ALONE_KINDS if args.actuator == "both" else (args.actuator,)
-    result = dynamic_stiffness(_load(args), kinds)
+    design = _load(args)
+    with progress("dynamic stiffness", quiet=args.quiet):
+        result = dynamic_stiffness(design, kinds)
     print(json.dumps(result.to_json()) if args.json else stiffness_table(result))
     return 0
 
@@ -107,27 +114,29 @@ def cmd_stiffness(args: argparse.Namespace) -> int:
 def cmd_damper(args: argparse.Namespace) -> int:
     from aselin.analysis.damper import damper_design
 
-    result = damper_design(_load(args))
+    design = _load(args)
+    with progress("damper curve: one flutter sweep per damper", quiet=args.quiet):
+        result = damper_design(design)
     print(json.dumps(result.to_json()) if args.json else damper_table(result))
     return 0
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    def progress(msg: str) -> None:
-        print(msg, file=sys.stderr, flush=True)
-
     inputs = [args.design] if args.compare is None else list(args.compare)
     check_report_dir(args.out, inputs, key="--out")
     if args.compare is not None:
         from aselin.report.compare import write_comparison
 
         a, b = (_load(args, path) for path in args.compare)
-        out = write_comparison(a, b, Path(args.out), progress=progress)
+        with progress("report --compare", quiet=args.quiet, log_steps=True) as step:
+            out = write_comparison(a, b, Path(args.out), progress=step)
         print(f"comparison written to {out}", file=sys.stderr)
         return 0
     from aselin.report import write_report
 
-    out = write_report(_load(args), Path(args.out), progress=progress)
+    design = _load(args)
+    with progress("report", quiet=args.quiet, log_steps=True) as step:
+        out = write_report(design, Path(args.out), progress=step)
     print(f"report written to {out}", file=sys.stderr)
     return 0
 
@@ -138,16 +147,17 @@ def _simulate_nonlinear(args: argparse.Namespace, design: Design) -> int:
     amplitude = args.gust_amplitude
     if amplitude is None and args.beta0_deg is None and design.gust is not None:
         amplitude = design.gust.amplitude
-    result = simulate_freeplay(
-        design,
-        args.speed,
-        actuator=args.actuator,
-        beta0=float(np.radians(args.beta0_deg or 0.0)),
-        gust_amplitude=amplitude,
-        gust_length=args.gust_length,
-        t_end=NONLINEAR_T_END if args.t_end is None else args.t_end,
-        saturate=args.limits,
-    )
+    with progress("nonlinear simulation with freeplay", quiet=args.quiet):
+        result = simulate_freeplay(
+            design,
+            args.speed,
+            actuator=args.actuator,
+            beta0=float(np.radians(args.beta0_deg or 0.0)),
+            gust_amplitude=amplitude,
+            gust_length=args.gust_length,
+            t_end=NONLINEAR_T_END if args.t_end is None else args.t_end,
+            saturate=args.limits,
+        )
     lco = result.lco
     if args.csv is not None:
         write_csv(args.csv, result.to_csv(), [args.design], key="--csv")
@@ -179,7 +189,8 @@ def cmd_lco(args: argparse.Namespace) -> int:
     from aselin.analysis.lco import lco_analysis
 
     design = _load(args)
-    result = lco_analysis(design, actuator=args.actuator, speeds=args.speeds)
+    with progress("describing-function limit cycles", quiet=args.quiet):
+        result = lco_analysis(design, actuator=args.actuator, speeds=args.speeds)
     if args.json:
         print(json.dumps(result.to_json(), indent=2))
         return 0
@@ -206,9 +217,11 @@ def cmd_lco(args: argparse.Namespace) -> int:
 
 
 def cmd_validate_lco(args: argparse.Namespace) -> int:
-    from aselin.sim.validation import validate_lco
+    from aselin.sim.validation import START_RATIOS, validate_lco
 
-    result = validate_lco(_load(args), actuator=args.actuator)
+    design = _load(args)
+    with progress("DF against nonlinear simulation", quiet=args.quiet):
+        result = validate_lco(design, actuator=args.actuator)
     if args.json:
         print(json.dumps(result.to_json(), indent=2))
         return 0
@@ -220,7 +233,8 @@ def cmd_validate_lco(args: argparse.Namespace) -> int:
         return "-" if x is None else f"{100 * x:.1f} %"
 
     lines = [
-        f"DF against nonlinear simulation ({result.t_end:g} s from beta0 = 2, 4, 8, 16 delta; largest settled cycle), "
+        f"DF against nonlinear simulation ({result.t_end:g} s from beta0 = "
+        f"{', '.join(f'{r:g}' for r in START_RATIOS)} delta; largest settled cycle), "
         f"{result.df.actuator} hinge, "
         f"{result.df.gap_deg:g} deg freeplay",
         "    speed [m/s]  DF A/delta  sim A/delta  DF f [Hz]  sim f [Hz]  amplitude err  frequency err",

@@ -32,6 +32,9 @@ EXIT_INPUT_ERROR = 2
 def _add_design_arguments(parser: argparse.ArgumentParser, sweep_flags: bool, *, optional: bool = False) -> None:
     parser.add_argument("design", nargs="?" if optional else None, help="design file (TOML)")
     parser.add_argument(
+        "--quiet", action="store_true", help="no progress on stderr (shown only on a terminal, or as the report's log)"
+    )
+    parser.add_argument(
         "--set",
         action="append",
         default=[],
