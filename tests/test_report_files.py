@@ -8,23 +8,26 @@ import shutil
 
 import pytest
 
-from aselin.report import write_report
+from aselin.report import ReportSettings, write_report
 from aselin.report.compare import write_comparison
 
 # One report for the whole module: xdist keeps these tests on one worker.
 pytestmark = pytest.mark.xdist_group("literature_report")
+# These tests are about files, not about the freeplay figures' physics (tests/test_report.py reads
+# the full baseline report): shorter simulations for the DF check and the gust onsets.
+LIGHT = ReportSettings(validation_t_end=8.0, onset_scan=4, onset_t_end=8.0, freeplay_speeds_t_end=10.0)
 
 
 @pytest.fixture(scope="module")
 def literature_report(tmp_path_factory, literature):
-    return write_report(literature, tmp_path_factory.mktemp("literature") / "literature")
+    return write_report(literature, tmp_path_factory.mktemp("literature") / "literature", settings=LIGHT)
 
 
 @pytest.fixture(scope="module")
 def comparison(tmp_path_factory, literature):
     """Seed Table 2.2's medium control stiffness (the literature design) against the high one."""
     stiff = literature.with_values({"control_surface.stiffness_per_span": 1e5})
-    return write_comparison(literature, stiff, tmp_path_factory.mktemp("compare") / "cmp")
+    return write_comparison(literature, stiff, tmp_path_factory.mktemp("compare") / "cmp", settings=LIGHT)
 
 
 def test_report_is_reproducible(literature_report, comparison):
@@ -48,7 +51,7 @@ def test_failed_report_leaves_the_previous_one(literature_report, literature, tm
 
     monkeypatch.setattr("aselin.report.literature.plot_vf_vg", broken)
     with pytest.raises(RuntimeError, match="plotting failed"):
-        write_report(literature, out)
+        write_report(literature, out, settings=LIGHT)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]  # no temporary left behind
 

@@ -34,7 +34,13 @@ def _listed(values: tuple[float, ...], unit: str = "") -> str:
 
 
 def _validation(
-    design: Design, with_gap: Design, out: Path, summary: dict, progress: Callable[[str], None]
+    design: Design,
+    with_gap: Design,
+    out: Path,
+    summary: dict,
+    *,
+    settings: ReportSettings,
+    progress: Callable[[str], None],
 ) -> tuple[list[FigureEntry], Table]:
     """The DF branches of every hinge against the simulated cycles."""
     kinds = ["spring"] + [k for k in ("ema", "sha") if getattr(design, k) is not None]
@@ -52,7 +58,7 @@ def _validation(
     figures = []
     for kind in kinds:
         progress(f"  freeplay: DF against simulation ({kind})")
-        validation = validate_lco(with_gap, actuator=kind)
+        validation = validate_lco(with_gap, actuator=kind, t_end=settings.validation_t_end)
         summary[kind] = {
             "lco_onset_speed": validation.df.onset_speed,
             "flutter_branch_onset_speed": flutter_branch_onset(validation.df),
@@ -306,7 +312,7 @@ def freeplay_section(
     gap = design.freeplay.gap_deg if has_gap else settings.validation_gap_deg
     with_gap = design.with_values({"freeplay.gap_deg": gap})
     summary: dict[str, object] = {"validation_gap_deg": gap}
-    figures, validation_table = _validation(design, with_gap, out, summary, progress)
+    figures, validation_table = _validation(design, with_gap, out, summary, settings=settings, progress=progress)
     tables = [validation_table]
     if design.ema is not None:
         progress("  freeplay: sine-excited EMA on the wing at rest")
@@ -314,7 +320,13 @@ def freeplay_section(
     if design.gust is not None:
         kind = design.actuator
         progress(f"  freeplay: gust onset by gap ({kind})")
-        onsets = gust_onsets(design, (0.0, *settings.freeplay_gaps_deg), actuator=kind)
+        onsets = gust_onsets(
+            design,
+            (0.0, *settings.freeplay_gaps_deg),
+            actuator=kind,
+            n_scan=settings.onset_scan,
+            t_end=settings.onset_t_end,
+        )
         summary["gust_onset"] = [
             {"gap_deg": o.gap_deg, "simulated_speed": o.simulated_speed, "df_speed": o.df_speed} for o in onsets
         ]

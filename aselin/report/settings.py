@@ -35,6 +35,9 @@ class ReportSettings:
     # Freeplay
     freeplay_gaps_deg: tuple[float, ...] = (0.3, 0.6, 1.0)  # the gaps studied besides none
     validation_gap_deg: float = 0.3  # the gap of the freeplay section when the design has none
+    validation_t_end: float = 30.0  # [s] of each simulation the DF is checked against
+    onset_scan: int = 12  # speeds scanned for each gap's gust onset, before the bisection
+    onset_t_end: float = 20.0  # [s] of each of those gust simulations
     sine_ratios: tuple[float, ...] = (2.0, 5.0, 20.0)  # command amplitudes of the sine test, in delta
     sine_hz: float = 2.0
     sine_t_end: float = 24.0  # [s]
