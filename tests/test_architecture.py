@@ -1,13 +1,12 @@
 """The structure the code keeps (issue 12): short functions, the layers, a README that is a front door.
 
 The import layers themselves are checked by import-linter in `make lint` (the contract in
-pyproject.toml); here, what it cannot see."""
+pyproject.toml), and ruff keeps matplotlib out of aselin's computation (python-control itself
+imports pyplot, so a run-time check could not tell); here, what they cannot see."""
 
 from __future__ import annotations
 
 import ast
-import subprocess
-import sys
 
 from .conftest import ROOT
 
@@ -32,18 +31,6 @@ def test_the_walk_sees_every_function():
     """The length check above reads the package, not an empty folder."""
     names = {name for _, name, _ in _functions()}
     assert {"flutter_sweep", "actuator_drive", "simulate_freeplay", "render_report"} <= names
-
-
-def test_computation_does_not_load_pyplot():
-    """Importing and running an analysis leaves matplotlib unloaded: only .plot() and the report draw."""
-    code = (
-        "import sys; from aselin import load_design, flutter_sweep; "
-        "flutter_sweep(load_design('designs/binary.toml')); "
-        "import aselin.analysis.lco, aselin.sim.validation, aselin.cli; "
-        "print('matplotlib' in sys.modules)"
-    )
-    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False"
 
 
 def test_readme_is_a_front_door():

@@ -234,7 +234,10 @@ def usage_errors(args: argparse.Namespace) -> str | None:
             if args.speed == 0:
                 return "argument --speed: got 0.0, expected a positive airspeed [m/s]: the gust is carried by the flow"
         elif args.actuator is not None and args.actuator not in FREEPLAY_KINDS:
-            return f"argument --actuator: got {args.actuator!r}, expected 'spring', 'ema' or 'sha' with --nonlinear"
+            return (
+                f"argument --actuator: got {args.actuator!r}, expected 'spring', 'ema' or 'sha' with --nonlinear: "
+                "no freeplay model"
+            )
     if args.command == "report" and (args.design is None) == (args.compare is None):
         return "expected a DESIGN file or --compare A B, exactly one of them"
     return None
