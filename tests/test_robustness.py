@@ -31,13 +31,16 @@ from aselin.cli import main
 from aselin.design import SECTIONS, _section_type
 from aselin.errors import MAX_SAMPLES, SPEED_OF_SOUND, Bound
 
-from .conftest import DESIGNS
+from .conftest import DATA, DESIGNS
 
 SCRIPT = Path(sys.executable).with_name("aselin")
 EXAMPLES = int(os.environ.get("ASELIN_FUZZ_EXAMPLES", "60"))  # per strategy and run
 LITERATURE = str(DESIGNS / "literature.toml")
 BASELINE = str(DESIGNS / "baseline.toml")
 BINARY = str(DESIGNS / "binary.toml")
+# The baseline with its EMA's gains given: the EMA's physical keys and its gains vary on it
+# without a CasADi loop design per example (its targets' keys still vary on the baseline).
+GIVEN_GAINS = str(DATA / "baseline_given_gains.toml")
 
 
 def _numeric_fields() -> list[tuple[str, str, Bound | None]]:
@@ -136,6 +139,8 @@ ANALYSES = {
 def test_any_design_override_gives_an_answer_or_one_line(capsys, override, analysis):
     section, key, value = override
     design, extra = COMMAND.get(section, (LITERATURE, []))
+    if section == "ema" and not key.startswith("ema.targets."):
+        design = GIVEN_GAINS
     if key.startswith("ema") or section == "failure":
         analysis = "flutter"
     command = "simulate" if analysis == "nonlinear" else analysis
