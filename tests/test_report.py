@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from aselin.report import write_report
+from aselin.report import ReportSettings, write_report
 
 from .conftest import binary_divergence_speed, reversal_speed_by_hand
 
@@ -67,10 +67,22 @@ EXPECTED_FIGURES = {
 }
 
 
+# The baseline's report with shorter simulations where these tests read no number (the freeplay
+# gusts by speed, the sine test, the failed EMA's gusts): its structure and every summary value
+# the tests check are the full report's; `make report` renders the full one.
+SHORTER = ReportSettings(
+    freeplay_speeds_t_end=12.0,
+    freeplay_spectrum_window=6.0,
+    sine_t_end=12.0,
+    freeplay_gust_t_end=6.0,
+    failure_gust_t_end=6.0,
+)
+
+
 @pytest.fixture(scope="module")
 def report_dir(tmp_path_factory, baseline):
     out = tmp_path_factory.mktemp("report") / "baseline"
-    write_report(baseline, out)
+    write_report(baseline, out, settings=SHORTER)
     return out
 
 
