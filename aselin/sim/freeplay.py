@@ -53,6 +53,15 @@ class Lco:
 
 
 @dataclass(frozen=True)
+class EmaCommands:
+    """The EMA's current and speed commands over a simulation (none for another hinge)."""
+
+    limit_use: tuple[float, float] | None = None  # peak |command| / limit before the limits (> 1: reached)
+    commands: np.ndarray | None = None  # (n, 2) current [A] and speed [rad/s] commands as applied
+    limits: tuple[float, float] | None = None  # current_limit [A], speed_limit [rad/s]
+
+
+@dataclass(frozen=True)
 class NonlinearResponse:
     """Time histories of the model with freeplay."""
 
@@ -68,13 +77,24 @@ class NonlinearResponse:
     lco: Lco
     states: np.ndarray  # (n_samples, n_states) the model's state at each sample
     state_labels: tuple[str, ...]
-    # EMA: peak |i*| / current_limit and peak |w*| / speed_limit, of the current and speed
-    # commands before their limits (above 1: the limit was reached)
-    limit_use: tuple[float, float] | None = None
     saturated: bool = False  # the EMA's limits were applied (simulate_freeplay's ``saturate``)
-    # EMA: (n_samples, 2) the current command i* [A] and speed command w* [rad/s] as applied
-    commands: np.ndarray | None = None
-    limits: tuple[float, float] | None = None  # EMA: current_limit [A], speed_limit [rad/s]
+    ema: EmaCommands = EmaCommands()  # the EMA's commands (empty for another hinge)
+
+    @property
+    def limit_use(self) -> tuple[float, float] | None:
+        """EMA: peak |i*| / current_limit and peak |w*| / speed_limit, of the current and speed
+        commands before their limits (above 1: the limit was reached)."""
+        return self.ema.limit_use
+
+    @property
+    def commands(self) -> np.ndarray | None:
+        """EMA: (n_samples, 2) the current command i* [A] and speed command w* [rad/s] as applied."""
+        return self.ema.commands
+
+    @property
+    def limits(self) -> tuple[float, float] | None:
+        """EMA: current_limit [A], speed_limit [rad/s]."""
+        return self.ema.limits
 
     @property
     def limits_reached(self) -> bool:
@@ -491,10 +511,10 @@ def simulate_freeplay(
         lco=_extract_lco(t_grid, relative, pieces.delta),
         states=x,
         state_labels=first.states,
-        **_ema_commands(
+        saturated=pieces.saturate,
+        ema=_ema_commands(
             design, kind, samples=samples, regions=regions, pieces=pieces, command_amplitude=command_amplitude
         ),
-        saturated=pieces.saturate,
     )
 
 
@@ -506,11 +526,11 @@ def _ema_commands(
     regions: list[Region],
     pieces: _Pieces,
     command_amplitude: float,
-) -> dict[str, object]:
+) -> EmaCommands:
     """The EMA's current and speed commands, before their limits (as peak use of the limits:
     above 1, the limit was reached) and as applied."""
     if kind != "ema":
-        return {}
+        return EmaCommands()
     raw, applied = np.empty((samples.shape[0], 2)), np.empty((samples.shape[0], 2))
 
     def code(r: Region) -> int:
@@ -526,8 +546,8 @@ def _ema_commands(
             applied[mask, j] = held * limit if held else raw[mask, j]
     ema = design.ema
     peaks = np.abs(raw).max(axis=0)
-    return {
-        "limit_use": (float(peaks[0] / ema.current_limit), float(peaks[1] / ema.speed_limit)),
-        "commands": applied,
-        "limits": (ema.current_limit, ema.speed_limit),
-    }
+    return EmaCommands(
+        limit_use=(float(peaks[0] / ema.current_limit), float(peaks[1] / ema.speed_limit)),
+        commands=applied,
+        limits=(ema.current_limit, ema.speed_limit),
+    )
