@@ -12,15 +12,8 @@ import numpy as np
 from aselin.analysis.flutter import flutter_sweep
 from aselin.cli.progress import progress
 from aselin.cli.tables import damper_table, flutter_table, loops_table, stiffness_table, value_text
-from aselin.design import (
-    STAND_ALONE_KINDS,
-    Design,
-    load_design,
-    parse_override,
-)
-from aselin.errors import (
-    Bound,
-)
+from aselin.design import STAND_ALONE_KINDS, Design, load_design, parse_override
+from aselin.errors import Bound
 from aselin.outputs import check_csv_target, check_report_dir, write_csv
 
 T_END = Bound(0.0, 3600.0, low_open=True, unit="s", why="an hour of simulated time")

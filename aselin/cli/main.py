@@ -7,12 +7,8 @@ import warnings
 from collections.abc import Sequence
 
 from aselin.cli.parser import EXIT_INPUT_ERROR, build_parser, usage_errors
-from aselin.design import (
-    DesignError,
-)
-from aselin.errors import (
-    InputError,
-)
+from aselin.design import DesignError
+from aselin.errors import InputError
 
 # Library arguments as the command line names them, for the errors the library raises.
 FLAGS = {

@@ -10,12 +10,7 @@ import numpy as np
 
 from aselin.cli import commands
 from aselin.cli.commands import BETA0_DEG, NONLINEAR_T_END, T_END
-from aselin.design import (
-    ACTUATOR_KINDS,
-    FREEPLAY_KINDS,
-    SECTIONS,
-    STAND_ALONE_KINDS,
-)
+from aselin.design import ACTUATOR_KINDS, FREEPLAY_KINDS, SECTIONS, STAND_ALONE_KINDS
 from aselin.errors import (
     AIRSPEED,
     FLIGHT_SPEED,

@@ -7,11 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from aselin.analysis.flutter import FlutterResult
-from aselin.design import (
-    ACTUATOR_NAMES,
-    CLEARANCE_LABEL,
-    Design,
-)
+from aselin.design import ACTUATOR_NAMES, CLEARANCE_LABEL, Design
 
 if TYPE_CHECKING:
     from aselin.analysis.actuators import StiffnessResult
@@ -20,6 +16,7 @@ if TYPE_CHECKING:
 
 
 def value_text(value: float | None, unit: str, digits: int = 2) -> str:
+    """A value with its unit, or 'none in range' where the analysis found none."""
     return "none in range" if value is None else f"{value:.{digits}f} {unit}"
 
 
