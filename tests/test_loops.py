@@ -134,6 +134,7 @@ def test_loop_design_json_holds_its_gains_targets_and_figures(baseline):
         "position_bandwidth_hz": t.position_bandwidth_hz,
         "phase_margin_deg": t.phase_margin_deg,
         "max_sensitivity": t.max_sensitivity,
+        "passive_above_hz": t.passive_above_hz,  # every target, since issue 12
     }
     assert data["achieved"] == r.achieved.to_json()
     assert data["achieved"]["speed_bandwidth_hz"] == r.achieved.speed_bandwidth_hz

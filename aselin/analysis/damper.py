@@ -19,6 +19,7 @@ from aselin.analysis.flutter import NEUTRAL, FlutterResult, flutter_sweep, speed
 from aselin.design import CLEARANCE_LABEL, Design, DesignError, check_design, failure_label
 from aselin.errors import InputError
 from aselin.models.ase import ase_airspeed_model
+from aselin.results import JsonResult
 
 __all__ = ["DamperResult", "critical_speed", "damper_design", "damper_grid", "default_dampers", "required_speed"]
 
@@ -71,7 +72,7 @@ def _with_damper(design: Design, damper: float) -> Design:
 
 
 @dataclass(frozen=True)
-class DamperResult:
+class DamperResult(JsonResult):
     """Flutter speed of the failed EMA against the hinge damper, and the smallest damper that
     clears the required speed."""
 
@@ -120,18 +121,12 @@ class DamperResult:
         """With no damper [m/s]."""
         return float(self.flutter_speeds[0])
 
-    def to_json(self) -> dict[str, object]:
-        """The JSON contract of ``aselin damper --json`` (no flutter in the sweep: null)."""
+    JSON = ("required_speed", "min_damper", "achievable", "curve")  # ``aselin damper --json`` (no flutter: null)
 
-        def speed(v: float) -> float | None:
-            return None if not np.isfinite(v) else float(v)
-
-        return {
-            "required_speed": self.required_speed,
-            "min_damper": self.min_damper,
-            "achievable": self.achievable,
-            "curve": {"damper": self.dampers.tolist(), "flutter_speed": [speed(v) for v in self.flutter_speeds]},
-        }
+    @property
+    def curve(self) -> dict[str, np.ndarray]:
+        """The damper grid [N m s/rad] and the flutter speed at each [m/s] (+inf: none in the sweep)."""
+        return {"damper": self.dampers, "flutter_speed": self.flutter_speeds}
 
     def plot(self, ax=None, **kwargs):
         """The curve and a zoom on the requirement, on two new axes or on ``ax`` (a pair)."""

@@ -25,6 +25,7 @@ from aselin.errors import AIRSPEED, check_speeds
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.ase import ase_airspeed_model
 from aselin.models.wing import wing_airspeed_model
+from aselin.results import JsonResult
 
 __all__ = ["Crossing", "FlutterResult", "flutter_sweep", "sweep_model"]
 
@@ -58,7 +59,7 @@ def linearly_unstable(a: np.ndarray) -> bool:
 
 
 @dataclass(frozen=True)
-class Crossing:
+class Crossing(JsonResult):
     """A tracked mode's damping changing sign."""
 
     speed: float  # [m/s]
@@ -68,13 +69,23 @@ class Crossing:
 
 
 @dataclass(frozen=True)
-class FlutterResult:
+class FlutterResult(JsonResult):
     """Tracked eigenvalues over airspeed and the instabilities found in them.
 
     Column p of ``eigenvalues`` follows one mode; the first ``n_modes`` columns are the
     physical modes (upper half-plane or real at the lowest speed, ordered by frequency
     there), the rest their conjugate partners.
     """
+
+    # The JSON contract of ``aselin flutter --json``.
+    JSON = (
+        "flutter_speed",
+        "flutter_frequency_hz",
+        "crossings",
+        "divergence_speed",
+        "reversal_speed",
+        "unstable_at_v_min",
+    )
 
     speed: np.ndarray  # (n,) airspeed grid [m/s]
     eigenvalues: np.ndarray  # (n, n_states) tracked eigenvalues [1/s]
@@ -130,20 +141,6 @@ class FlutterResult:
     def flutter_frequency_hz(self) -> float | None:
         """[Hz]"""
         return None if self.flutter is None else self.flutter.frequency_hz
-
-    def to_json(self) -> dict[str, object]:
-        """The JSON contract of ``aselin flutter --json``."""
-        return {
-            "flutter_speed": self.flutter_speed,
-            "flutter_frequency_hz": self.flutter_frequency_hz,
-            "crossings": [
-                {"speed": c.speed, "frequency_hz": c.frequency_hz, "mode": c.mode, "kind": c.kind}
-                for c in self.crossings
-            ],
-            "divergence_speed": self.divergence_speed,
-            "reversal_speed": self.reversal_speed,
-            "unstable_at_v_min": self.unstable_at_v_min,
-        }
 
     # Plotting lives in aselin.plots; these delegate and return the matplotlib objects.
     def plot(self, ax=None, **kwargs):

@@ -24,15 +24,16 @@ from aselin.errors import (
     check_samples,
     one_of,
 )
+from aselin.results import JsonResult
 
 __all__ = [
+    "HISTORY",
     "GustResponse",
     "Peaks",
     "Spectrum",
     "amplitude_spectrum",
     "gust_response",
     "history_csv",
-    "history_json",
     "one_minus_cosine",
 ]
 
@@ -47,7 +48,7 @@ def one_minus_cosine(t: np.ndarray, amplitude: float, duration: float) -> np.nda
 
 
 @dataclass(frozen=True)
-class Peaks:
+class Peaks(JsonResult):
     """Signed value of largest magnitude of each response."""
 
     z_tip: float  # [m]
@@ -63,16 +64,9 @@ class Peaks:
 
         return cls(*(signed_peak(getattr(response, s)) for s in SIGNALS))
 
-    def to_json(self) -> dict[str, float]:
-        return {"z_tip": self.z_tip, "theta_tip": self.theta_tip, "beta": self.beta}
 
-
-def history_json(response: object) -> dict[str, object]:
-    """t, z_tip, theta_tip, beta and their peaks: the JSON every simulated response shares."""
-    out: dict[str, object] = {"t": response.t.tolist()}
-    out.update({name: getattr(response, name).tolist() for name in SIGNALS})
-    out["peaks"] = Peaks.of(response).to_json()
-    return out
+# t, z_tip, theta_tip, beta and their peaks: the JSON every simulated response starts with.
+HISTORY = ("t", *SIGNALS, "peaks")
 
 
 def history_csv(response: object, *extra: tuple[str, np.ndarray]) -> str:
@@ -85,7 +79,7 @@ def history_csv(response: object, *extra: tuple[str, np.ndarray]) -> str:
 
 
 @dataclass(frozen=True)
-class GustResponse:
+class GustResponse(JsonResult):
     """Tip deflection, tip twist and control rotation after a 1-cosine gust."""
 
     t: np.ndarray  # [s]
@@ -105,9 +99,7 @@ class GustResponse:
     def peaks(self) -> Peaks:
         return Peaks.of(self)
 
-    def to_json(self) -> dict[str, object]:
-        """The JSON contract of ``aselin simulate --json``."""
-        return {**history_json(self), "linearly_unstable": self.linearly_unstable}
+    JSON = (*HISTORY, "linearly_unstable")  # the JSON contract of ``aselin simulate --json``
 
     def to_csv(self) -> str:
         return history_csv(self, ("w_gust_m_per_s", self.w_gust))

@@ -37,6 +37,7 @@ from aselin.models.drive import actuator_drive
 from aselin.models.ema import ema_mechanics, speed_controller
 from aselin.models.node import attach_inertia
 from aselin.models.wing import surface_inertia
+from aselin.results import JsonResult
 
 __all__ = ["LoopDesign", "LoopFigures", "design_loops", "drive_gains", "loop_models"]
 
@@ -148,8 +149,8 @@ def loops_at(plant: control.StateSpace, n: float, gains: tuple[Any, Any, Any], w
 
 
 @dataclass(frozen=True)
-class LoopFigures:
-    """What a loop design achieves."""
+class LoopFigures(JsonResult):
+    """What a loop design achieves (its JSON: every figure, by its field name)."""
 
     speed_bandwidth_hz: float  # [Hz], -3 dB of the speed closed loop
     position_bandwidth_hz: float  # [Hz], -3 dB of the position closed loop
@@ -158,13 +159,9 @@ class LoopFigures:
     closed_loop_min_damping: float  # [-], least damped pole of the loaded actuator
     speed_max_sensitivity: float  # [-], peak |1/(1+L_s)|
 
-    def to_json(self) -> dict[str, float]:
-        """Every figure, by its field name (the sensitivity peak included)."""
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
-
 
 @dataclass(frozen=True)
-class LoopDesign:
+class LoopDesign(JsonResult):
     """Gains, the targets they were designed for, and the figures python-control measures."""
 
     gains: EmaGains
@@ -174,27 +171,12 @@ class LoopDesign:
     solver_status: str  # IPOPT's return status, or "given" for gains from the design file
     iterations: int
 
-    def to_json(self) -> dict[str, object]:
-        """The JSON contract of ``aselin loops --json``."""
-        targets = None
-        if self.targets is not None:
-            t = self.targets
-            targets = {
-                "speed_bandwidth_hz": t.speed_bandwidth_hz,
-                "position_bandwidth_hz": t.position_bandwidth_hz,
-                "phase_margin_deg": t.phase_margin_deg,
-                "max_sensitivity": t.max_sensitivity,
-            }
-        return {
-            "gains": {
-                "speed_kp": self.gains.speed_kp,
-                "speed_ki": self.gains.speed_ki,
-                "position_kp": self.gains.position_kp,
-            },
-            "targets": targets,
-            "achieved": self.achieved.to_json(),
-            "solver": {"status": self.solver_status, "iterations": self.iterations},
-        }
+    JSON = ("gains", "targets", "achieved", "solver")  # the JSON contract of ``aselin loops --json``
+
+    @property
+    def solver(self) -> dict[str, object]:
+        """IPOPT's return status and iteration count ('given', 0 for given gains)."""
+        return {"status": self.solver_status, "iterations": self.iterations}
 
 
 # --- python-control models and the independent measurements ----------------------------

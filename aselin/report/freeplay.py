@@ -327,9 +327,7 @@ def freeplay_section(
             n_scan=settings.onset_scan,
             t_end=settings.onset_t_end,
         )
-        summary["gust_onset"] = [
-            {"gap_deg": o.gap_deg, "simulated_speed": o.simulated_speed, "df_speed": o.df_speed} for o in onsets
-        ]
+        summary["gust_onset"] = [o.to_json() for o in onsets]
         tables.append(_onset_table(design, onsets, kind))
         linear = onsets[0].simulated_speed
         if linear is not None:

@@ -21,13 +21,14 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import brentq
 
-from aselin.analysis.gust import SIGNALS, Peaks, history_csv, history_json
+from aselin.analysis.gust import HISTORY, SIGNALS, Peaks, history_csv
 from aselin.analysis.loops import drive_gains
 from aselin.design import Design, DesignError, Gust, check_design, freeplay_hinge
 from aselin.errors import AIRSPEED, POSITIVE_TIME, Bound, InputError, check_finite_response, check_samples
 from aselin.models.airspeed import AirspeedModel
 from aselin.models.ase import ase_airspeed_model
 from aselin.models.drive import actuator_drive
+from aselin.results import JsonResult
 
 __all__ = ["Lco", "NonlinearResponse", "simulate_freeplay"]
 
@@ -35,21 +36,13 @@ GAP, POSITIVE, NEGATIVE = 0, 1, -1
 
 
 @dataclass(frozen=True)
-class Lco:
+class Lco(JsonResult):
     """The cycle the settled response sits on."""
 
     settled: bool  # the amplitude of the last two windows agrees within 3 %
     amplitude_ratio: float  # half peak-to-peak of Delta over delta, last window [-]
     amplitude_deg: float  # the same in degrees
     frequency_hz: float | None  # from the zero crossings of Delta - mean; None if it died out
-
-    def to_json(self) -> dict[str, object]:
-        return {
-            "settled": self.settled,
-            "amplitude_ratio": self.amplitude_ratio,
-            "amplitude_deg": self.amplitude_deg,
-            "frequency_hz": self.frequency_hz,
-        }
 
 
 @dataclass(frozen=True)
@@ -62,7 +55,7 @@ class EmaCommands:
 
 
 @dataclass(frozen=True)
-class NonlinearResponse:
+class NonlinearResponse(JsonResult):
     """Time histories of the model with freeplay."""
 
     t: np.ndarray  # [s]
@@ -105,9 +98,7 @@ class NonlinearResponse:
     def peaks(self) -> Peaks:
         return Peaks.of(self)
 
-    def to_json(self) -> dict[str, object]:
-        """The JSON contract of ``aselin simulate --nonlinear --json``."""
-        return {**history_json(self), "lco": self.lco.to_json()}
+    JSON = (*HISTORY, "lco")  # the JSON contract of ``aselin simulate --nonlinear --json``
 
     def to_csv(self) -> str:
         return history_csv(self, ("relative_rotation_rad", self.relative))

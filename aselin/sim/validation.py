@@ -9,6 +9,7 @@ import numpy as np
 from aselin.analysis.flutter import flutter_sweep
 from aselin.analysis.lco import LcoResult, lco_analysis
 from aselin.design import Design, DesignError, check_design
+from aselin.results import JsonResult
 from aselin.sim.freeplay import simulate_freeplay
 
 __all__ = ["GustOnset", "LcoValidation", "ValidationPoint", "flutter_branch_onset", "gust_onsets", "validate_lco"]
@@ -19,7 +20,9 @@ START_RATIOS = (2.0, 4.0, 8.0, 16.0)
 
 
 @dataclass(frozen=True)
-class ValidationPoint:
+class ValidationPoint(JsonResult):
+    """One speed of the DF against the simulation."""
+
     speed: float  # [m/s]
     df_amplitude_ratio: float | None  # largest stable DF cycle at this speed [-]
     df_frequency_hz: float | None
@@ -27,9 +30,21 @@ class ValidationPoint:
     sim_frequency_hz: float | None
     settled: bool  # no start settled: the largest unsettled run's last window (a long transient)
 
+    JSON = (
+        "speed",
+        "df_amplitude_ratio",
+        "df_frequency_hz",
+        "sim_amplitude_ratio",
+        "sim_frequency_hz",
+        "settled",
+        "amplitude_error",
+        "frequency_error",
+    )
+
     @property
     def sustained(self) -> bool:
         """The simulation settled on a cycle across the gap (not dying out, not a transient)."""
+
         return self.settled and self.sim_amplitude_ratio > 1.0
 
     @property
@@ -47,7 +62,7 @@ class ValidationPoint:
 
 
 @dataclass(frozen=True)
-class LcoValidation:
+class LcoValidation(JsonResult):
     df: LcoResult  # the describing-function curve
     points: tuple[ValidationPoint, ...]
     t_end: float  # [s] simulated from each initial rotation at each speed
@@ -67,28 +82,28 @@ class LcoValidation:
         errors = [abs(p.frequency_error) for p in self.points if p.frequency_error is not None]
         return max(errors, default=None)
 
-    def to_json(self) -> dict[str, object]:
-        return {
-            "gap_deg": self.df.gap_deg,
-            "actuator": self.df.actuator,
-            "linear_flutter_speed": self.df.linear_flutter_speed,
-            "points": [
-                {
-                    "speed": p.speed,
-                    "df_amplitude_ratio": p.df_amplitude_ratio,
-                    "df_frequency_hz": p.df_frequency_hz,
-                    "sim_amplitude_ratio": p.sim_amplitude_ratio,
-                    "sim_frequency_hz": p.sim_frequency_hz,
-                    "settled": p.settled,
-                    "amplitude_error": p.amplitude_error,
-                    "frequency_error": p.frequency_error,
-                }
-                for p in self.points
-            ],
-            "max_amplitude_error": self.max_amplitude_error,
-            "max_frequency_error": self.max_frequency_error,
-            "disagreements": list(self.disagreements),
-        }
+    # The JSON contract of ``aselin validate-lco --json``.
+    JSON = (
+        "gap_deg",
+        "actuator",
+        "linear_flutter_speed",
+        "points",
+        "max_amplitude_error",
+        "max_frequency_error",
+        "disagreements",
+    )
+
+    @property
+    def gap_deg(self) -> float:
+        return self.df.gap_deg
+
+    @property
+    def actuator(self) -> str:
+        return self.df.actuator
+
+    @property
+    def linear_flutter_speed(self) -> float | None:
+        return self.df.linear_flutter_speed
 
     def plot(self, ax=None, **kwargs):
         from aselin.plots.lco import plot_lco
@@ -143,7 +158,7 @@ def flutter_branch_onset(df: LcoResult) -> float | None:
 
 
 @dataclass(frozen=True)
-class GustOnset:
+class GustOnset(JsonResult):
     """Lowest speed at which the design gust's response does not die out, for one gap (seed Table 4.1)."""
 
     gap_deg: float  # [deg]
