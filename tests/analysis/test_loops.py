@@ -15,7 +15,7 @@ from aselin.analysis.loops import _CasADi, _NumPy, _Problem, bench_plant, design
 from aselin.cli import main
 from aselin.models.wing import surface_inertia
 
-from .conftest import DESIGNS
+from ..conftest import DESIGNS
 
 BASELINE = DESIGNS / "baseline.toml"
 

@@ -12,7 +12,7 @@ import pytest
 from aselin import flutter_sweep, load_design
 from aselin.cli import main
 
-from .conftest import DATA, DESIGNS, binary_divergence_speed
+from ..conftest import DATA, DESIGNS, binary_divergence_speed
 
 SCRIPT = Path(sys.executable).with_name("aselin")
 

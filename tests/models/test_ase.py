@@ -17,7 +17,7 @@ from aselin.cli import main
 from aselin.design import EmaGains
 from aselin.models.ase import ase_airspeed_model
 
-from .conftest import DESIGNS
+from ..conftest import DESIGNS
 
 SPEEDS = [0.0, 20.0, 60.0, 77.0, 120.0]
 

@@ -28,7 +28,7 @@ from aselin.models.freeplay import FreeplayNonlinearity, deadzone, deadzone_gain
 from aselin.models.wing import wing_matrices
 from aselin.sim.freeplay import simulate_freeplay
 
-from .conftest import DESIGNS
+from ..conftest import DESIGNS
 
 
 @given(st.floats(0.0, 1e6, allow_nan=False))

@@ -14,7 +14,7 @@ from scipy.optimize import brentq
 from aselin import InputError, flutter_sweep, load_design, reversal_speed, wing_lti
 from aselin.models.wing import wing_matrices
 
-from .conftest import DESIGNS, binary_divergence_speed, reversal_speed_by_hand
+from ..conftest import DESIGNS, binary_divergence_speed, reversal_speed_by_hand
 
 
 def test_binary_divergence_is_analytic(binary):

@@ -13,7 +13,7 @@ from aselin.report.compare import write_comparison
 
 # One report for the whole module: xdist keeps these tests on one worker.
 pytestmark = pytest.mark.xdist_group("literature_report")
-# These tests are about files, not about the freeplay figures' physics (tests/test_report.py reads
+# These tests are about files, not about the freeplay figures' physics (tests/report/test_report.py reads
 # the full baseline report): shorter simulations for the DF check and the gust onsets.
 LIGHT = ReportSettings(validation_t_end=8.0, onset_scan=4, onset_t_end=8.0, freeplay_speeds_t_end=10.0)
 

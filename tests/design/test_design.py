@@ -11,7 +11,7 @@ from aselin import DesignError, load_design
 from aselin.cli import main
 from aselin.design import parse_override
 
-from .conftest import DATA, DESIGNS
+from ..conftest import DATA, DESIGNS
 
 # (file under tests/data, key path the message must name, fragments it must contain)
 INVALID = [

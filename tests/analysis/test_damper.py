@@ -25,7 +25,7 @@ from aselin.models.ase import ase_airspeed_model, ase_lti
 from aselin.models.ema import short_circuit_damping
 from aselin.models.wing import wing_airspeed_model
 
-from .conftest import DESIGNS
+from ..conftest import DESIGNS
 
 BASELINE = DESIGNS / "baseline.toml"
 

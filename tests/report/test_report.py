@@ -8,7 +8,7 @@ import pytest
 
 from aselin.report import ReportSettings, write_report
 
-from .conftest import binary_divergence_speed, reversal_speed_by_hand
+from ..conftest import binary_divergence_speed, reversal_speed_by_hand
 
 # One report for the whole module: xdist keeps these tests on one worker.
 pytestmark = pytest.mark.xdist_group("baseline_report")
