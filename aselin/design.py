@@ -592,7 +592,7 @@ def _coerce(annotation: Any, value: object) -> tuple[bool, object, str]:
     return False, value, name
 
 
-def _section_type(annotation: Any) -> type | None:
+def section_type(annotation: Any) -> type | None:
     """The section dataclass a field holds as a sub-table (``[ema.targets]``), if any."""
     options = typing.get_args(annotation) if isinstance(annotation, types.UnionType) else (annotation,)
     return next((o for o in options if dataclasses.is_dataclass(o)), None)
@@ -610,7 +610,7 @@ def _build_section(cls: type, table: object) -> Any:
             raise DesignError(key, f"unknown key{hint}, expected one of {', '.join(fields)}")
     kwargs: dict[str, Any] = {}
     for name, f in fields.items():
-        sub = _section_type(types_[name])
+        sub = section_type(types_[name])
         if name not in table:
             if f.default is dataclasses.MISSING:
                 expected = "a table" if sub else _coerce(types_[name], None)[2]

@@ -28,7 +28,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from aselin.cli import main
-from aselin.design import SECTIONS, _section_type
+from aselin.design import SECTIONS, section_type
 from aselin.errors import MAX_SAMPLES, SPEED_OF_SOUND, Bound
 
 from .conftest import DATA, DESIGNS
@@ -50,7 +50,7 @@ def _numeric_fields() -> list[tuple[str, str, Bound | None]]:
     def walk(cls: type, prefix: str, section: str) -> None:
         hints = typing.get_type_hints(cls)
         for f in dataclasses.fields(cls):
-            sub = _section_type(hints[f.name])
+            sub = section_type(hints[f.name])
             if sub is not None:
                 walk(sub, f"{prefix}.{f.name}", section)
                 continue

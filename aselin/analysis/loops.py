@@ -39,7 +39,16 @@ from aselin.models.node import attach_inertia
 from aselin.models.wing import surface_inertia
 from aselin.results import JsonResult
 
-__all__ = ["LoopDesign", "LoopFigures", "design_loops", "drive_gains", "loop_models"]
+__all__ = [
+    "CasadiOps",
+    "LoopDesign",
+    "LoopFigures",
+    "LoopProblem",
+    "NumpyOps",
+    "design_loops",
+    "drive_gains",
+    "loop_models",
+]
 
 GRID = np.logspace(-1, 4, 300)  # [rad/s] where the sensitivity peak is enforced and measured
 
@@ -78,12 +87,16 @@ def _cx(value: Cx | float) -> Cx:
     return value if isinstance(value, Cx) else Cx(value, 0.0)
 
 
-class _NumPy:
+class NumpyOps:
+    """The array operations of the loop equations on NumPy floats (verification, finite differences)."""
+
     solve = staticmethod(np.linalg.solve)
     block = staticmethod(np.block)
 
 
-class _CasADi:
+class CasadiOps:
+    """The same operations on CasADi symbols (the NLP)."""
+
     solve = staticmethod(ca.solve)
 
     @staticmethod
@@ -91,7 +104,7 @@ class _CasADi:
         return ca.blockcat(rows)
 
 
-def plant_response(plant: control.StateSpace, w: Any, xp: Any = _NumPy) -> tuple[tuple[Cx, Cx], tuple[Cx, Cx]]:
+def plant_response(plant: control.StateSpace, w: Any, xp: Any = NumpyOps) -> tuple[tuple[Cx, Cx], tuple[Cx, Cx]]:
     """((omega_m/i_cmd, omega_m/T_ext), (beta_act/i_cmd, beta_act/T_ext)) at s = jw, by the real
     block solve of (jwI - A) X = B.
 
@@ -100,7 +113,7 @@ def plant_response(plant: control.StateSpace, w: Any, xp: Any = _NumPy) -> tuple
     """
     a, b, c = _balanced(plant)
     if isinstance(w, int | float | np.floating):
-        xp = _NumPy
+        xp = NumpyOps
     n = a.shape[0]
     eye = np.eye(n)
     m = xp.block([[-a, -w * eye], [w * eye, -a]])
@@ -127,7 +140,7 @@ class Loops:
     compliance: Cx  # beta_act/T_ext of the loaded EMA, loops closed [rad/(N m)]
 
 
-def loops_at(plant: control.StateSpace, n: float, gains: tuple[Any, Any, Any], w: Any, xp: Any = _NumPy) -> Loops:
+def loops_at(plant: control.StateSpace, n: float, gains: tuple[Any, Any, Any], w: Any, xp: Any = NumpyOps) -> Loops:
     """L_s = C_s G_wi, T_s = L_s/(1+L_s); L_p = N Kpp G_bi C_s/(1 + L_s), T_p = L_p/(1+L_p);
     with i = C_s (-N Kpp beta - omega_m), the compliance beta/T_ext = G_bT + G_bi i/T_ext where
     i/T_ext = -C_s (N Kpp G_bT + G_wT) / (1 + L_s + N Kpp C_s G_bi).
@@ -277,7 +290,7 @@ def measure(models: LoopModels) -> LoopFigures:
 
 
 @dataclass(frozen=True)
-class _Problem:
+class LoopProblem:
     """The NLP's functions of z = log(Kp, Ki, Kpp, w_cs, w_cp) and of the speed-loop
     bandwidth w_bs [rad/s], a parameter so that one solver serves every bandwidth tried."""
 
@@ -288,7 +301,7 @@ class _Problem:
 
     def constraints(self, z: Any, wbs: Any, xp: Any) -> tuple[list[Any], list[Any]]:
         """(equalities == 0, inequalities >= 0)."""
-        casadi = xp is _CasADi
+        casadi = xp is CasadiOps
         exp = ca.exp if casadi else np.exp
         kp, ki, kpp, wcs, wcp = (exp(z[i]) for i in range(5))
         gains = (kp, ki, kpp)
@@ -343,17 +356,17 @@ class _Problem:
 
 @dataclass(frozen=True)
 class _Solver:
-    problem: _Problem
+    problem: LoopProblem
     nlp: Any  # casadi.Function
     n_eq: int
     n_ineq: int
 
 
 @functools.lru_cache(maxsize=8)
-def _solver(problem: _Problem) -> _Solver:
+def _solver(problem: LoopProblem) -> _Solver:
     z = ca.SX.sym("z", 5)
     wbs = ca.SX.sym("w_bs")
-    eq, ineq = problem.constraints(z, wbs, _CasADi)
+    eq, ineq = problem.constraints(z, wbs, CasadiOps)
     nlp = ca.nlpsol(
         "loops",
         "ipopt",
@@ -389,7 +402,7 @@ def _interrupt_afterwards():
 
 
 def _solve(
-    problem: _Problem, ema: Ema, load_inertia: float, speed_bandwidth_hz: float
+    problem: LoopProblem, ema: Ema, load_inertia: float, speed_bandwidth_hz: float
 ) -> tuple[np.ndarray, str, int, bool]:
     """The NLP from each first guess in turn: the first success, or the last failure."""
     solver = _solver(problem)
@@ -411,7 +424,7 @@ def _solve(
     return np.array(sol["x"]).ravel(), str(stats["return_status"]), iterations, bool(stats["success"])
 
 
-def _best_speed_bandwidth(problem: _Problem, ema: Ema, load_inertia: float) -> float | None:
+def _best_speed_bandwidth(problem: LoopProblem, ema: Ema, load_inertia: float) -> float | None:
     """Largest speed-loop bandwidth [Hz] the other targets allow, by bisection in log f between
     a feasible bandwidth and the infeasible target (None if none above the position loop's)."""
 
@@ -446,7 +459,7 @@ def _design(bench: _Bench) -> LoopDesign:
         models = loop_models(bench.design, gains)
         return LoopDesign(gains, None, measure(models), None, "given", 0)
     plant = bench_plant(ema, load_inertia)
-    problem = _Problem(plant, ema.reduction, targets, ema.transmission_stiffness)
+    problem = LoopProblem(plant, ema.reduction, targets, ema.transmission_stiffness)
     z, status, iterations, ok = _solve(problem, ema, load_inertia, targets.speed_bandwidth_hz)
     if not ok:
         best = _best_speed_bandwidth(problem, ema, load_inertia)
@@ -468,7 +481,7 @@ def _design(bench: _Bench) -> LoopDesign:
     return LoopDesign(gains, targets, achieved, _predicted(problem, z), status, iterations)
 
 
-def _predicted(problem: _Problem, z: np.ndarray) -> LoopFigures:
+def _predicted(problem: LoopProblem, z: np.ndarray) -> LoopFigures:
     """The figures at the NLP's solution, read off its own expressions."""
     kp, ki, kpp, wcs, wcp = np.exp(z)
     t = problem.targets

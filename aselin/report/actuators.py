@@ -25,7 +25,7 @@ from aselin.plots.style import actuator_name
 from aselin.report.page import FigureEntry, ReportSection, Row, Table, save_figure
 from aselin.report.settings import ReportSettings
 
-__all__ = ["actuator_section", "gains_table", "stiffness_table"]
+__all__ = ["actuator_section", "drive_train_text", "gains_table", "power_of_ten", "stiffer_text", "stiffness_table"]
 
 
 def _cell(value: float | None, fmt: str = ".4g") -> str:
@@ -118,7 +118,7 @@ def _lightest_hz(roots: np.ndarray) -> float | None:
     return float(np.abs(upper[np.argmin(-upper.real / np.abs(upper))]) / (2 * np.pi))
 
 
-def _drive_train_text(speed: RootLocus) -> str:
+def drive_train_text(speed: RootLocus) -> str:
     """Where the speed loop's drive-train antiresonance (its lightest zero) and resonance (its
     lightest open-loop pole) sit, as the Bode shows them."""
     notch, peak = _lightest_hz(speed.zeros), _lightest_hz(speed.open_poles)
@@ -130,7 +130,7 @@ def _drive_train_text(speed: RootLocus) -> str:
     )
 
 
-def _power_of_ten(value: float) -> str:
+def power_of_ten(value: float) -> str:
     """1e4 -> '10⁴' (other values as :g)."""
     exponent = np.log10(value)
     if exponent != round(exponent):
@@ -150,7 +150,7 @@ def _freeplay_share(result: StiffnessResult, flutter_hz: float | None, ratio: fl
     return f": at the flutter frequency ({flutter_hz:.2f} Hz) and A/δ = {ratio:g}, " + ", ".join(parts)
 
 
-def _stiffer_text(both: StiffnessResult) -> str:
+def stiffer_text(both: StiffnessResult) -> str:
     """The frequency bands in which the EMA is stiffer than the SHA (|S| larger), read off the curves."""
     f = both.frequency_hz
     ema_stiffer = np.abs(both.curve("ema")) > np.abs(both.curve("sha"))
@@ -188,7 +188,7 @@ def _ema_against_sha(
             plot_stiffness(both, marks=marks, title="Dynamic stiffness: EMA against SHA")[0],
             out,
             "fig_3_32_ema_vs_sha_stiffness.png",
-            f"Seed fig. 3.32: EMA against SHA. {_stiffer_text(both)}; their phases differ most where it matters "
+            f"Seed fig. 3.32: EMA against SHA. {stiffer_text(both)}; their phases differ most where it matters "
             "for flutter: the EMA lags below its position-loop band, the SHA leads.",
         )
     ]
@@ -244,7 +244,7 @@ def _loop_figures(design: Design, out: Path, settings: ReportSettings) -> list[F
             out,
             "fig_3_6_speed_bode.png",
             "Seed fig. 3.6: Bode of the speed loop, open (L) and closed (T). Read the bandwidth where T crosses "
-            f"−3 dB (dotted) and the phase margin at the 0 dB crossing of L{_drive_train_text(speed_rl)}.",
+            f"−3 dB (dotted) and the phase margin at the 0 dB crossing of L{drive_train_text(speed_rl)}.",
         )
     )
     xlim, ylim = _zoom(position_rl.design_poles, limit, settings)
@@ -317,7 +317,7 @@ def _ema_figures(
             )
         )
     rigid = StiffnessResult(stiffness.frequency_hz, stiffness.labels[:2], stiffness.stiffness[:2])
-    factor = _power_of_ten(RIGID_FACTOR)
+    factor = power_of_ten(RIGID_FACTOR)
     figures.append(
         save_figure(
             plot_stiffness(rigid, marks=marks)[0],

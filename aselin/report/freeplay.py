@@ -24,10 +24,10 @@ from aselin.report.settings import ReportSettings
 from aselin.sim.freeplay import NonlinearResponse, simulate_freeplay
 from aselin.sim.validation import START_RATIOS, GustOnset, flutter_branch_onset, gust_onsets, validate_lco
 
-__all__ = ["freeplay_section"]
+__all__ = ["freeplay_section", "listed_text"]
 
 
-def _listed(values: tuple[float, ...], unit: str = "") -> str:
+def listed_text(values: tuple[float, ...], unit: str = "") -> str:
     """(2, 4, 8) -> '2, 4 and 8' (each followed by ``unit``)."""
     text = [f"{v:g}{unit}" for v in values]
     return text[0] if len(text) == 1 else ", ".join(text[:-1]) + " and " + text[-1]
@@ -338,7 +338,7 @@ def freeplay_section(
         "between the drive train (or the spring) and the surface; A is the amplitude of the relative "
         "rotation across it and δ its half-gap, so A/δ holds for every gap. The simulation propagates "
         "each linear piece exactly and locates every opening and closing of the gap by root-finding; "
-        f"it starts from rest with the surface turned by {_listed(START_RATIOS)} δ and keeps the largest settled "
+        f"it starts from rest with the surface turned by {listed_text(START_RATIOS)} δ and keeps the largest settled "
         f"cycle (the freeplay makes several attractors). Gap {gap:g}°.",
         tuple(figures),
         tuple(tables),

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from aselin import DesignError, load_design
-from aselin.analysis.loops import _CasADi, _NumPy, _Problem, bench_plant, design_loops, loop_models
+from aselin.analysis.loops import CasadiOps, LoopProblem, NumpyOps, bench_plant, design_loops, loop_models
 from aselin.cli import main
 from aselin.models.wing import surface_inertia
 
@@ -44,17 +44,17 @@ def test_nlp_and_python_control_agree_on_the_margins(baseline):
 
 def test_casadi_gradients_match_finite_differences(baseline):
     ema, load = baseline.ema, surface_inertia(baseline)
-    problem = _Problem(bench_plant(ema, load), ema.reduction, ema.targets, ema.transmission_stiffness)
+    problem = LoopProblem(bench_plant(ema, load), ema.reduction, ema.targets, ema.transmission_stiffness)
     wbs = 2 * np.pi * ema.targets.speed_bandwidth_hz
     z0 = problem.starts(ema, load, wbs)[0] + np.array([0.1, -0.2, 0.05, 0.02, -0.03])
     z = ca.SX.sym("z", 5)
-    eq, ineq = problem.constraints(z, wbs, _CasADi)
+    eq, ineq = problem.constraints(z, wbs, CasadiOps)
     g = ca.vertcat(*eq, *ineq)
     jac = np.array(ca.Function("constraint_jacobian", [z], [ca.jacobian(g, z)])(z0))
     value = np.array(ca.Function("constraints", [z], [g])(z0)).ravel()
 
     def numeric(zz):
-        e, i = problem.constraints(zz, wbs, _NumPy)
+        e, i = problem.constraints(zz, wbs, NumpyOps)
         return np.array([*e, *i], dtype=float)
 
     np.testing.assert_allclose(numeric(z0), value, rtol=1e-10, atol=1e-12)  # same equations, both namespaces

@@ -147,7 +147,7 @@ def test_with_values_round_trips(literature):
 def test_readme_documents_every_design_key():
     """The README lists every key of every section with its unit (one line per section), and
     docs/reference.md has each in its section's table with unit and meaning."""
-    from aselin.design import SECTIONS, _section_type
+    from aselin.design import SECTIONS, section_type
 
     readme = (DESIGNS.parent / "README.md").read_text(encoding="utf-8")
     reference = (DESIGNS.parent / "docs" / "reference.md").read_text(encoding="utf-8")
@@ -159,7 +159,7 @@ def test_readme_documents_every_design_key():
         assert f"**[{name}]**" in reference
         hints = typing.get_type_hints(cls)
         for f in dataclasses.fields(cls):
-            sub = _section_type(hints[f.name])
+            sub = section_type(hints[f.name])
             if sub is not None:
                 check(f"{name}.{f.name}", sub)
                 continue
@@ -167,7 +167,7 @@ def test_readme_documents_every_design_key():
             assert f.name in items, f"{name}.{f.name}"
             assert unit == "-" or f"`{f.name}` {unit} " in items[f.name], f"{name}.{f.name}"
             assert f"| `{f.name}` | {unit} |" in reference, f"{name}.{f.name}"
-        assert set(items) == {f.name for f in dataclasses.fields(cls) if _section_type(hints[f.name]) is None}
+        assert set(items) == {f.name for f in dataclasses.fields(cls) if section_type(hints[f.name]) is None}
 
     for section, (cls, _) in SECTIONS.items():
         check(section, cls)

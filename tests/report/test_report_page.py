@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from aselin.analysis.actuators import RootLocus, StiffnessResult
-from aselin.report.actuators import _drive_train_text, _power_of_ten, _stiffer_text
-from aselin.report.freeplay import _listed
+from aselin.report.actuators import drive_train_text, power_of_ten, stiffer_text
+from aselin.report.freeplay import listed_text
 from aselin.report.page import FigureEntry, ReportSection, Row, Table, render_report_page
 
 
@@ -36,11 +36,11 @@ def test_a_short_row_spans_the_rest_of_its_table():
 def test_stiffer_bands_are_read_off_the_curves():
     f = np.array([0.1, 1.0, 10.0, 100.0])
     both = StiffnessResult(f, ("ema", "sha"), np.array([[5.0, 1.0, 1.0, 5.0], [2.0, 2.0, 2.0, 2.0]]))
-    assert _stiffer_text(both) == "The EMA is stiffer below 1 Hz and above 100 Hz, the SHA elsewhere"
+    assert stiffer_text(both) == "The EMA is stiffer below 1 Hz and above 100 Hz, the SHA elsewhere"
     never = StiffnessResult(f, ("ema", "sha"), np.array([[1.0] * 4, [2.0] * 4]))
-    assert _stiffer_text(never) == "The SHA is stiffer at every frequency shown"
+    assert stiffer_text(never) == "The SHA is stiffer at every frequency shown"
     always = StiffnessResult(f, ("ema", "sha"), np.array([[3.0] * 4, [2.0] * 4]))
-    assert _stiffer_text(always) == "The EMA is stiffer at every frequency shown, the SHA elsewhere"
+    assert stiffer_text(always) == "The EMA is stiffer at every frequency shown, the SHA elsewhere"
 
 
 def test_drive_train_frequencies_are_the_lightest_zero_and_pole():
@@ -54,14 +54,14 @@ def test_drive_train_frequencies_are_the_lightest_zero_and_pole():
         zeros=np.array([light(w_zero), np.conj(light(w_zero)), -100.0]),
         design_poles=np.zeros(1),
     )
-    assert _drive_train_text(locus).startswith("; the notch near 35 Hz and the peak near 57 Hz")
+    assert drive_train_text(locus).startswith("; the notch near 35 Hz and the peak near 57 Hz")
     rigid = RootLocus("speed", np.ones(1), np.zeros((1, 1)), np.array([-1.0]), np.array([-2.0]), np.zeros(1))
-    assert _drive_train_text(rigid) == ""
+    assert drive_train_text(rigid) == ""
 
 
 def test_numbers_written_as_engineers_write_them():
-    assert _power_of_ten(1e4) == "10⁴"
-    assert _power_of_ten(1e-3) == "10⁻³"
-    assert _power_of_ten(2.5e3) == "2500"
-    assert _listed((2.0, 4.0, 8.0, 16.0)) == "2, 4, 8 and 16"
-    assert _listed((1.2,)) == "1.2"
+    assert power_of_ten(1e4) == "10⁴"
+    assert power_of_ten(1e-3) == "10⁻³"
+    assert power_of_ten(2.5e3) == "2500"
+    assert listed_text((2.0, 4.0, 8.0, 16.0)) == "2, 4, 8 and 16"
+    assert listed_text((1.2,)) == "1.2"
