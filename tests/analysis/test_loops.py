@@ -15,7 +15,7 @@ from aselin.analysis.loops import CasadiOps, LoopProblem, NumpyOps, bench_plant,
 from aselin.cli import main
 from aselin.models.wing import surface_inertia
 
-from ..conftest import DESIGNS
+from ..conftest import DATA, DESIGNS
 
 BASELINE = DESIGNS / "baseline.toml"
 
@@ -189,3 +189,13 @@ def test_least_closed_loop_damping_is_python_controls(baseline):
     assert np.isnan(r.predicted.closed_loop_min_damping)
     assert r.predicted.speed_bandwidth_hz == r.targets.speed_bandwidth_hz
     assert r.predicted.position_bandwidth_hz == r.targets.position_bandwidth_hz
+
+
+def test_given_gains_without_a_bandwidth_are_refused():
+    """Gains so low that the position loop never reaches -3 dB (and the speed loop has no gain
+    crossover) make no usable actuator: one error naming the figures that are not finite."""
+    weak = {"ema.gains.speed_kp": 1e-9, "ema.gains.speed_ki": 1e-9, "ema.gains.position_kp": 1e-9}
+    with pytest.raises(
+        DesignError, match=r"ema\.gains: the loops these gains make have no finite position_bandwidth_hz"
+    ):
+        design_loops(load_design(DATA / "baseline_given_gains.toml", weak))
