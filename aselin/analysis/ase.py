@@ -16,20 +16,8 @@ __all__ = ["ase_lti"]
 
 
 def ase_lti(design: Design, speed: float, actuator: str | None = None) -> control.StateSpace:
-    """Wing plus actuator at airspeed ``speed`` [m/s], joined with ``control.interconnect``
-    (:func:`aselin.models.ase.ase_lti`).
-
-    Parameters
-    ----------
-    actuator
-        ``"spring"``, ``"ema"``, ``"sha"`` or ``"ema-failed"``; the design's ``[hinge] actuator``
-        by default.
-
-    Returns
-    -------
-    StateSpace with inputs ``beta_cmd`` [rad] and ``w_gust`` [m/s]; outputs ``z_tip`` [m],
-    ``theta_tip`` [rad], ``beta`` [rad], ``T_hinge`` [N m] and the actuator's own (EMA:
-    ``omega_m``, ``i``, ``i_cmd``; SHA: ``x_v``); the wing's and the drive's named states.
-    """
+    """Wing plus actuator at airspeed ``speed`` [m/s] (``actuator``: the design's ``[hinge]
+    actuator`` by default), with the EMA's gains designed or given: :func:`aselin.models.ase.ase_lti`,
+    which documents the signals."""
     check_design(design)
     return ase.ase_lti(design, speed, actuator, gains=drive_gains(design, actuator))

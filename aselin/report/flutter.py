@@ -7,7 +7,7 @@ from pathlib import Path
 
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
 from aselin.analysis.gust import amplitude_spectrum, gust_response
-from aselin.design import CLEARANCE_LABEL, FREEPLAY_KINDS, Design
+from aselin.design import CLEARANCE_LABEL, STAND_ALONE_KINDS, Design
 from aselin.plots.flutter import plot_actuator_comparison, plot_real_part, plot_root_locus, plot_vf, plot_vg
 from aselin.plots.gust import plot_gust_responses, plot_spectra
 from aselin.plots.style import actuator_name
@@ -149,7 +149,7 @@ def flutter_section(
     if design.control_surface is None:
         return ReportSection(title, text, tuple(figures)), cases
 
-    for other in FREEPLAY_KINDS:
+    for other in ("spring", *STAND_ALONE_KINDS):  # the literature hinge and every actuator
         if other != "spring" and getattr(design, other) is None:
             continue
         progress(f"  sweep: {other} hinge")
