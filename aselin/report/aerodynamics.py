@@ -4,6 +4,7 @@ p-k method against the lag states on the strip wing)."""
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -22,7 +23,7 @@ from aselin.plots.lco import plot_cycle_survey_rms
 from aselin.report.format import speed_text, stiffness_text
 from aselin.report.page import FigureEntry, ReportSection, Row, Table, save_figure
 from aselin.report.settings import ReportSettings
-from aselin.sim.orbits import survey_cycles
+from aselin.sim.orbits import CycleSurvey, survey_cycles
 
 __all__ = ["aerodynamics_section", "benchmark_design", "benchmarks_section"]
 
@@ -300,16 +301,34 @@ def conner_experiment() -> tuple[np.ndarray, np.ndarray]:
     return values[:, 0], values[:, 1]
 
 
+# The benchmarks are the same sections whatever the design: computed once in a process (a
+# comparison renders two reports, the tests several), as frozen results.
+@functools.cache
+def _benchmark_sweeps(name: str) -> tuple[FlutterResult, FlutterResult]:
+    """A shipped section's sweeps by the lag states and by the p-k method with the exact C(k)."""
+    design = benchmark_design(name)
+    return flutter_sweep(design), pk_sweep(design)
+
+
+@functools.cache
+def _conner_survey(starts: tuple[float, ...], t_end: float) -> tuple[float, CycleSurvey]:
+    """Conner et al.'s linear flutter speed [m/s] and the exact cycles at the experiment's speeds
+    and five more, through simulations from ``starts`` [half-gaps] of ``t_end`` [s]."""
+    design = benchmark_design("conner")
+    flutter = flutter_sweep(design).flutter_speed
+    u, _ = conner_experiment()
+    speeds = np.unique(np.round(np.concatenate([u, np.linspace(0.15, 0.97, 5)]) * flutter, 6))
+    return flutter, survey_cycles(design, speeds, starts=starts, t_end=t_end)
+
+
 def _conner_cycles(
     out: Path, settings: ReportSettings, progress: Callable[[str], None]
 ) -> tuple[FigureEntry, Table, dict]:
     """The exact cycles of Conner et al.'s section with its 4.24 deg flap freeplay against their experiment."""
     progress("  benchmarks: Conner et al.'s limit cycles, exact")
     design = benchmark_design("conner")
-    flutter = flutter_sweep(design).flutter_speed
+    flutter, survey = _conner_survey(settings.survey_starts, settings.survey_t_end)
     u, rms = conner_experiment()
-    speeds = np.unique(np.round(np.concatenate([u, np.linspace(0.15, 0.97, 5)]) * flutter, 6))
-    survey = survey_cycles(design, speeds, starts=settings.survey_starts, t_end=settings.survey_t_end)
     gap = np.radians(design.freeplay.gap_deg)
     fig = plot_cycle_survey_rms(
         survey,
@@ -381,10 +400,9 @@ def benchmarks_section(
         ("hodges_pierce", HODGES_PIERCE["flutter"], "Hodges & Pierce (problem 5.5, as quoted)"),
         ("conner", CONNER_FLUTTER, "Conner et al. (1997)"),
     ):
-        d = benchmark_design(name)
-        pair = (flutter_sweep(d), pk_sweep(d))
+        pair = _benchmark_sweeps(name)
         results[name] = pair
-        s = d.section
+        s = benchmark_design(name).section
         speed = published * s.semichord * s.omega_alpha if name == "hodges_pierce" else published
         fig = plot_benchmark(*pair, published=speed, published_label=label, title=f"{label}: V-f and V-g")[0]
         figures.append(

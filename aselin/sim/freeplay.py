@@ -199,6 +199,10 @@ def _cubic_root(h0: float, d0: float, h1: float, d1: float) -> float:
 
 SMALL_ANGLE = 1.6  # [rad] (about 90 deg): the largest initial surface rotation accepted
 SUBSTEPS = 8  # points per sample step at which the switching surfaces are watched
+# Sample steps propagated at once between switchings (one product and one check for the block,
+# the steps before the first that crosses a surface kept): most steps cross none, and one at a
+# time the interpreter, not the arithmetic, set the pace.
+BLOCK = 8
 EXTRA = 5  # generator states appended to x: cos Wt, sin Wt (gust), 1, cos Wc t, sin Wc t (command)
 
 
@@ -372,6 +376,7 @@ class _Propagator:
         (self.gust_amplitude, self.omega), (self.command_amplitude, self.omega_c) = gust, command
         self._systems: dict[tuple[Region, bool], np.ndarray] = {}
         self._steps: dict[tuple[Region, bool], np.ndarray] = {}
+        self._blocks: dict[Region, np.ndarray] = {}
         self._surfaces: dict[Region, tuple[list[_Surface], np.ndarray, np.ndarray, np.ndarray]] = {}
 
     def system(self, key: tuple[Region, bool]) -> np.ndarray:
@@ -402,6 +407,26 @@ class _Propagator:
         if tau == self.dt:
             self._steps[key] = stack
         return stack
+
+    def block(self, region: Region, steps: int) -> np.ndarray:
+        """exp(M k dt / SUBSTEPS) for k = 1..``steps`` SUBSTEPS (``steps`` <= BLOCK), stacked, after the gust."""
+        if region not in self._blocks:
+            key = (region, False)
+            sub = self.step(key, self.dt)
+            whole = sub[-sub.shape[1] :]  # exp(M dt)
+            powers = [sub]
+            for _ in range(BLOCK - 1):
+                powers.append(powers[-1] @ whole)
+            self._blocks[region] = np.vstack(powers)
+        return self._blocks[region][: steps * SUBSTEPS * self.step((region, False), self.dt).shape[1]]
+
+    def quiet_steps(self, region: Region, z: np.ndarray, steps: int) -> tuple[int, np.ndarray]:
+        """How many of the next ``steps`` whole sample steps after the gust, from ``z``, cross no
+        surface of ``region`` at any of their SUBSTEPS points, and the state at each step's end."""
+        path = (self.block(region, steps) @ z).reshape(steps, SUBSTEPS, -1)
+        _, f_all, edges, sides = self.watched(region)
+        crossed = (sides * (path @ f_all.T - edges) < 0).any(axis=(1, 2))
+        return (int(np.argmax(crossed)) if crossed.any() else steps), path[:, -1]
 
     def watched(self, region: Region) -> tuple[list[_Surface], np.ndarray, np.ndarray, np.ndarray]:
         """The region's surfaces and, stacked, their f, edges and sides."""
@@ -453,7 +478,19 @@ def _event_loop(
     samples[0] = z
     switches: list[float] = []
     t, immediate = 0.0, 0
-    for k in range(1, t_grid.size):
+    k = 1
+    while k < t_grid.size:
+        if t >= t_gust:  # whole steps in one linear piece: a block at once, up to the first that switches
+            quiet, ends = prop.quiet_steps(region, z, min(BLOCK, t_grid.size - k))
+            if quiet:
+                ends = ends[:quiet]
+                if t_gust:
+                    ends[:, n], ends[:, n + 1] = 1.0, 0.0  # as below: the passed gust's generator is reset
+                samples[k : k + quiet] = ends
+                regions.extend([region] * quiet)
+                z, t, immediate = ends[-1].copy(), t_grid[k + quiet - 1], 0
+                k += quiet
+                continue
         target = t_grid[k]
         while t < target - 1e-15:
             phase = t < t_gust
@@ -484,6 +521,7 @@ def _event_loop(
             z[n], z[n + 1] = 1.0, 0.0  # the gust has passed: its generator no longer matters
         samples[k] = z
         regions.append(region)
+        k += 1
     return samples, regions, switches
 
 

@@ -45,9 +45,13 @@ def test_the_flutter_constraints_derivatives_are_its_central_differences(baselin
     x = _x(design, 80.0 if aero == "quasi-steady" else 110.0)
     exact = damping_on_grid(design, x).jacobian
     fd = np.empty_like(exact)
+    # A step of 1e-4: the differences' truncation error is O(h^2) = 1e-8 relative, while the
+    # eigenvalues' round-off (near-coalescent pairs amplify it) is divided by h: at 1e-6 it reached
+    # 6e-4 relative at 33 m/s with numpy 2.4's LAPACK, where 1e-4 and 1e-5 agree with the exact
+    # values to 3e-6.
     for j in range(4):
         h = np.zeros(4)
-        h[j] = 1e-6 * (1.0 if j < 3 else x[3])
+        h[j] = 1e-4 * (1.0 if j < 3 else x[3])
         up = damping_on_grid(design, x + h, derivatives=False).zeta
         down = damping_on_grid(design, x - h, derivatives=False).zeta
         fd[:, j] = (up - down) / (2 * h[j])
@@ -64,9 +68,13 @@ def test_the_least_damping_grid_is_the_sweeps(baseline):
     same gains finds flutter (baseline EMA, 77.53 m/s)."""
     design = baseline
     flutter = flutter_sweep(design, actuator="ema").flutter_speed
-    grid = damping_on_grid(design, _x(design, 2 * flutter), points=401, derivatives=False)
-    first = grid.speeds[np.argmax(grid.zeta < 0)]
-    assert first == pytest.approx(flutter, abs=2 * flutter / 400)
+    # A top of 2.01 V_f keeps grid points off V_f itself, where zeta_min is round-off either side of 0.
+    grid = damping_on_grid(design, _x(design, 2.01 * flutter), points=401, derivatives=False)
+    i = np.argmax(grid.zeta < 0)
+    assert i > 0
+    v0, v1, z0, z1 = grid.speeds[i - 1], grid.speeds[i], grid.zeta[i - 1], grid.zeta[i]
+    crossing = v0 - z0 * (v1 - v0) / (z1 - z0)  # zeta_min is smooth across flutter: linear between grid points
+    assert crossing == pytest.approx(flutter, abs=0.01)
 
 
 def test_a_flutter_requirement_is_met_on_the_independent_sweep(baseline):

@@ -134,7 +134,13 @@ def test_progress_on_a_terminal_and_quiet(capsys, monkeypatch):
     assert "EMA loop design" in shown.err
 
 
-def test_validate_lco_text_lists_each_point_branch_and_the_dfs_error_along_it(capsys):
+def test_validate_lco_text_lists_each_point_branch_and_the_dfs_error_along_it(capsys, monkeypatch):
+    import functools
+
+    import aselin.sim.validation
+
+    # The text and the JSON of one validation (the command imports it when it runs): computed once.
+    monkeypatch.setattr(aselin.sim.validation, "validate_lco", functools.cache(aselin.sim.validation.validate_lco))
     argv = ["validate-lco", str(DESIGNS / "literature.toml"), "--set", "freeplay.gap_deg=0.3", "--quiet"]
     assert main(argv) == 0
     text, _ = capsys.readouterr()

@@ -344,7 +344,8 @@ def _tree(folder: Path) -> dict[str, bytes]:
 @pytest.mark.slow
 def test_an_interrupted_report_leaves_the_previous_one_and_no_debris(tmp_path):
     """Ctrl-C during a report: exit 130, one line, the previous report byte for byte, no
-    temporary folder; a run killed outright leaves one, which the next run removes."""
+    temporary folder; a run killed outright leaves one, which the next run removes before it
+    starts its own (seen by interrupting that run too)."""
     out = tmp_path / "report"
     command = [str(SCRIPT), "report", BINARY, "--out", str(out)]
     env = {**os.environ, "MPLBACKEND": "Agg"}
@@ -352,27 +353,28 @@ def test_an_interrupted_report_leaves_the_previous_one_and_no_debris(tmp_path):
     before = _tree(out)
     assert ".aselin-report" in before
 
-    def started() -> subprocess.Popen:
+    def started(debris: set[Path] = frozenset()) -> subprocess.Popen:
         process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, text=True)
         deadline = time.monotonic() + 120
-        while not list(tmp_path.glob(".report.*.tmp")):  # the work has begun
+        while not set(tmp_path.glob(".report.*.tmp")) - debris:  # the work has begun
             assert process.poll() is None and time.monotonic() < deadline
             time.sleep(0.05)
         return process
 
-    process = started()
-    process.send_signal(signal.SIGINT)
-    _, err = process.communicate(timeout=120)
-    assert process.returncode == 130 and err.splitlines()[-1] == "aselin: interrupted; no output was left half-written"
-    assert _tree(out) == before and sorted(p.name for p in tmp_path.iterdir()) == ["report"]
+    def interrupted(process: subprocess.Popen) -> None:
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=120)
+        assert process.returncode == 130, err
+        assert err.splitlines()[-1] == "aselin: interrupted; no output was left half-written"
+        assert _tree(out) == before and sorted(p.name for p in tmp_path.iterdir()) == ["report"]
 
+    interrupted(started())
     process = started()
     process.kill()
     process.communicate(timeout=60)
-    assert list(tmp_path.glob(".report.*.tmp"))  # debris of the killed run
-    subprocess.run(command, check=True, capture_output=True, env=env, timeout=300)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
-    assert _tree(out).keys() == before.keys()
+    debris = set(tmp_path.glob(".report.*.tmp"))
+    assert debris  # of the killed run
+    interrupted(started(debris))  # the next run removed it before it began its own
 
 
 def test_console_script_bad_flag_is_one_line_without_traceback():

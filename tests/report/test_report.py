@@ -94,6 +94,9 @@ EXPECTED_FIGURES = {
 # gusts by speed, the sine test, the failed EMA's gusts): its structure and every summary value
 # the tests check are the full report's; `make report` renders the full one.
 SHORTER = ReportSettings(
+    validation_t_end=15.0,
+    onset_scan=8,
+    onset_t_end=12.0,
     freeplay_speeds_t_end=12.0,
     freeplay_spectrum_window=6.0,
     sine_t_end=12.0,

@@ -1,5 +1,5 @@
-"""Reports as files: reproducible, atomic when they fail, and compared (literature design,
-one report shared with the comparison's own)."""
+"""Reports as files: reproducible and atomic when they fail (binary design), and compared
+(literature design against a stiffer hinge)."""
 
 from __future__ import annotations
 
@@ -13,15 +13,15 @@ from aselin.report import ReportSettings, write_report
 from aselin.report.compare import write_comparison
 
 # One report for the whole module: xdist keeps these tests on one worker.
-pytestmark = pytest.mark.xdist_group("literature_report")
+pytestmark = pytest.mark.xdist_group("report_files")
 # These tests are about files, not about the freeplay figures' physics (tests/report/test_report.py reads
 # the full baseline report): shorter simulations for the DF check and the gust onsets.
 LIGHT = ReportSettings(validation_t_end=8.0, onset_scan=4, onset_t_end=8.0, freeplay_speeds_t_end=10.0)
 
 
 @pytest.fixture(scope="module")
-def literature_report(tmp_path_factory, literature):
-    return write_report(literature, tmp_path_factory.mktemp("literature") / "literature", settings=LIGHT)
+def binary_report(tmp_path_factory, binary):
+    return write_report(binary, tmp_path_factory.mktemp("binary") / "binary", settings=LIGHT)
 
 
 @pytest.fixture(scope="module")
@@ -31,20 +31,20 @@ def comparison(tmp_path_factory, literature):
     return write_comparison(literature, stiff, tmp_path_factory.mktemp("compare") / "cmp", settings=LIGHT)
 
 
-def test_report_is_reproducible(literature_report, comparison):
-    """The comparison renders the literature design's report again, in another process state:
-    the same summary.json and byte-identical SVGs (no date, fixed ids)."""
-    again = comparison / "A_literature"
-    assert (again / "summary.json").read_text() == (literature_report / "summary.json").read_text()
-    svgs = sorted(literature_report.glob("*.svg"))
+def test_report_is_reproducible(binary_report, comparison, binary, tmp_path):
+    """The binary design's report rendered again in another process state (after the comparison,
+    its benchmarks memoised): the same summary.json and byte-identical SVGs (no date, fixed ids)."""
+    again = write_report(binary, tmp_path / "again", settings=LIGHT)
+    assert (again / "summary.json").read_text() == (binary_report / "summary.json").read_text()
+    svgs = sorted(binary_report.glob("*.svg"))
     assert svgs
     for svg in svgs:
         assert (again / svg.name).read_bytes() == svg.read_bytes(), svg.name
 
 
-def test_failed_report_leaves_the_previous_one(literature_report, literature, tmp_path, monkeypatch):
+def test_failed_report_leaves_the_previous_one(binary_report, binary, tmp_path, monkeypatch):
     out = tmp_path / "rep"
-    shutil.copytree(literature_report, out)
+    shutil.copytree(binary_report, out)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
 
     def broken(*_args, **_kwargs):
@@ -52,7 +52,7 @@ def test_failed_report_leaves_the_previous_one(literature_report, literature, tm
 
     monkeypatch.setattr("aselin.report.literature.plot_vf_vg", broken)
     with pytest.raises(RuntimeError, match="plotting failed"):
-        write_report(literature, out, settings=LIGHT)
+        write_report(binary, out, settings=LIGHT)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]  # no temporary left behind
 
