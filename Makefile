@@ -32,6 +32,7 @@ lint: $(STAMP)
 benchmark: $(STAMP)
 	$(BIN)/python benchmarks/sweep_benchmark.py
 	$(BIN)/python benchmarks/lco_benchmark.py
+	$(BIN)/python benchmarks/study_benchmark.py
 
 # Mutation testing of the physics modules ([tool.mutmut] in pyproject.toml): not in CI, it runs
 # for a long time. Resumes where it stopped; writes the score and the survivors to

@@ -853,14 +853,49 @@ def _build_section(cls: type, table: object) -> Any:
     return cls(**kwargs)
 
 
-def _set_dotted(tables: dict[str, Any], key: str, value: object) -> None:
+def design_key_type(key: str, origin: str = "--set") -> Any:
+    """The annotation of the field a dotted design key sets (``"wing.EI"``: float), or a
+    :class:`DesignError` naming the unknown section or key, as a design file's would."""
+    return _key_field(key, origin)[0]
+
+
+def design_key_unit(key: str) -> str:
+    """The unit of a dotted design key's value, as its field states it (``"-"``: none)."""
+    return _key_field(key, "key")[1].metadata.get("unit", "-")
+
+
+def _key_field(key: str, origin: str) -> tuple[Any, dataclasses.Field]:
+    section, path = _key_path(key, origin)
+    cls: Any = SECTIONS[section][0]
+    for depth, part in enumerate(path):
+        fields = {f.name: f for f in dataclasses.fields(cls)} if cls is not None else {}
+        if part not in fields:
+            close = difflib.get_close_matches(part, fields, n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise DesignError(key, f"unknown key{hint}, expected one of {', '.join(fields)}", origin)
+        annotation = typing.get_type_hints(cls)[part]
+        cls = section_type(annotation)
+        if depth == len(path) - 1:
+            if cls is not None:
+                raise DesignError(key, f"'{part}' is a table, not a value", origin)
+            return annotation, fields[part]
+    raise AssertionError("unreachable")
+
+
+def _key_path(key: str, origin: str | None = None) -> tuple[str, list[str]]:
+    """A dotted key's known section and the path within it."""
     section, *path = key.split(".")
     if section not in SECTIONS:
         close = difflib.get_close_matches(section, SECTIONS, n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
-        raise DesignError(key, f"unknown section '{section}'{hint}, expected one of {', '.join(SECTIONS)}")
+        raise DesignError(key, f"unknown section '{section}'{hint}, expected one of {', '.join(SECTIONS)}", origin)
     if not path or not all(path):
-        raise DesignError(key, "expected a key path of the form section.key (or section.table.key)")
+        raise DesignError(key, "expected a key path of the form section.key (or section.table.key)", origin)
+    return section, path
+
+
+def _set_dotted(tables: dict[str, Any], key: str, value: object) -> None:
+    section, path = _key_path(key)
     table = tables.setdefault(section, {})
     if not isinstance(table, dict):
         raise DesignError(key, f"the design's [{section}] is a value ({_describe(table)}), not a table")

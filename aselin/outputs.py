@@ -28,7 +28,15 @@ from pathlib import Path
 
 from aselin.errors import InputError
 
-__all__ = ["REPORT_MARKER", "check_csv_target", "check_report_dir", "write_csv", "write_report_dir"]
+__all__ = [
+    "REPORT_MARKER",
+    "check_csv_target",
+    "check_file_target",
+    "check_report_dir",
+    "replace_file",
+    "write_csv",
+    "write_report_dir",
+]
 
 REPORT_MARKER = ".aselin-report"
 _MARKER_TEXT = "aselin report: this directory is replaced whole by the next aselin report written here\n"
@@ -171,29 +179,35 @@ def _replace_dir(new: Path, out: Path) -> None:
         new.rename(out)
 
 
-def check_csv_target(path: Path | str, inputs: Iterable[Path | str | None] = (), *, key: str = "csv") -> Path:
-    """The resolved CSV path, or :class:`InputError` when it is an input, a directory, a file
-    aselin did not write, or in a place that cannot be written."""
+def _is_aselin_csv(target: Path) -> bool:
+    with target.open(encoding="utf-8") as stream:
+        try:
+            first = stream.readline(4096).rstrip("\n")
+        except UnicodeDecodeError:
+            return False
+    return bool(_CSV_HEADER.fullmatch(first))
+
+
+def check_file_target(
+    path: Path | str, inputs: Iterable[Path | str | None], *, key: str, ours: Callable[[Path], bool], what: str
+) -> Path:
+    """The resolved path of a file output, or :class:`InputError` when it is an input, a
+    directory, an existing file that ``ours`` does not recognise as aselin's (``what`` it
+    expects), or in a place that cannot be written."""
     try:
         target = _resolved(path)
         for source in inputs:
             if source is not None and _resolved(source) == target:
-                raise InputError(key, f"got {path}, which is the input {source}: expected a new or aselin CSV file")
+                raise InputError(key, f"got {path}, which is the input {source}: expected a new or aselin {what}")
         if target.is_dir():
-            raise InputError(key, f"got {path}, which is a directory: expected a CSV file path")
+            raise InputError(key, f"got {path}, which is a directory: expected a {what} path")
         if target.exists() and not target.is_file():  # a device, a pipe: never opened (it could block)
-            raise InputError(key, f"got {path}, which is not a regular file: expected a CSV file path")
-        if target.exists():
-            try:
-                with target.open(encoding="utf-8") as stream:
-                    first = stream.readline(4096).rstrip("\n")
-            except UnicodeDecodeError:
-                first = ""
-            if not _CSV_HEADER.fullmatch(first):
-                raise InputError(
-                    key,
-                    f"got {path}, an existing file that is not an aselin CSV: expected a new path; nothing was touched",
-                )
+            raise InputError(key, f"got {path}, which is not a regular file: expected a {what} path")
+        if target.exists() and not ours(target):
+            raise InputError(
+                key,
+                f"got {path}, an existing file that is not an aselin {what}: expected a new path; nothing was touched",
+            )
         if not target.parent.is_dir():
             raise InputError(key, f"cannot write {path} (no directory {target.parent})")
         if not os.access(target.parent, os.W_OK | os.X_OK):
@@ -203,18 +217,22 @@ def check_csv_target(path: Path | str, inputs: Iterable[Path | str | None] = (),
     return target
 
 
-def write_csv(path: Path | str, text: str, inputs: Iterable[Path | str | None] = (), *, key: str = "csv") -> Path:
-    """Write ``text`` to ``path`` whole or not at all (a temporary sibling, then a rename)."""
-    target = check_csv_target(path, inputs, key=key)
-    if not _CSV_HEADER.fullmatch(text.split("\n", 1)[0]):
-        raise AssertionError("write_csv writes aselin's histories only")
+def check_csv_target(path: Path | str, inputs: Iterable[Path | str | None] = (), *, key: str = "csv") -> Path:
+    """The resolved CSV path, or :class:`InputError` when it is an input, a directory, a file
+    aselin did not write, or in a place that cannot be written."""
+    return check_file_target(path, inputs, key=key, ours=_is_aselin_csv, what="CSV file")
+
+
+def replace_file(target: Path, write: Callable[[Path], None], *, key: str) -> Path:
+    """Let ``write`` fill a temporary sibling of ``target``, then rename it over ``target``:
+    the file is whole or as it was, whatever happens (with the permissions a new file gets)."""
     try:
         handle, temporary = tempfile.mkstemp(prefix=_temporary_prefix(target), suffix=".tmp", dir=target.parent)
+        os.close(handle)
     except OSError as err:
-        raise InputError(key, f"cannot write {path} ({err.strerror or err})") from None
+        raise InputError(key, f"cannot write {target} ({err.strerror or err})") from None
     try:
-        with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            stream.write(text)
+        write(Path(temporary))
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(temporary, 0o666 & ~umask)  # as a file opened for writing would be, not mkstemp's 0600
@@ -223,6 +241,14 @@ def write_csv(path: Path | str, text: str, inputs: Iterable[Path | str | None] =
         with contextlib.suppress(OSError):
             os.unlink(temporary)
         if isinstance(err, OSError):
-            raise InputError(key, f"cannot write {path} ({err.strerror or err})") from None
+            raise InputError(key, f"cannot write {target} ({err.strerror or err})") from None
         raise
     return target
+
+
+def write_csv(path: Path | str, text: str, inputs: Iterable[Path | str | None] = (), *, key: str = "csv") -> Path:
+    """Write ``text`` to ``path`` whole or not at all (a temporary sibling, then a rename)."""
+    target = check_csv_target(path, inputs, key=key)
+    if not _CSV_HEADER.fullmatch(text.split("\n", 1)[0]):
+        raise AssertionError("write_csv writes aselin's histories only")
+    return replace_file(target, lambda temporary: temporary.write_text(text, encoding="utf-8"), key=key)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from pathlib import Path
@@ -10,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from aselin.analysis.flutter import flutter_sweep
-from aselin.cli.progress import progress
+from aselin.cli.progress import progress, study_progress
 from aselin.cli.tables import (
     allowance_table,
     damper_table,
@@ -22,7 +23,7 @@ from aselin.cli.tables import (
 )
 from aselin.design import STAND_ALONE_KINDS, Design, freeplay_hinge, load_design, parse_override
 from aselin.errors import Bound, InputError
-from aselin.outputs import check_csv_target, check_report_dir, write_csv
+from aselin.outputs import check_csv_target, check_report_dir, write_csv, write_report_dir
 
 T_END = Bound(0.0, 3600.0, low_open=True, unit="s", why="an hour of simulated time")
 AMPLITUDE_LIMIT_DEG = Bound(1e-3, 5.0, unit="deg", why="A/delta >= 1 puts the gap at or below twice it, within 10 deg")
@@ -308,4 +309,52 @@ def cmd_validate_lco(args: argparse.Namespace) -> int:
     if not all(p.settled for p in result.points):
         lines.append(f"  * no start settled within {result.t_end:g} s: the last window of a transient, not compared")
     print("\n".join(lines))
+    return 0
+
+
+def cmd_study(args: argparse.Namespace) -> int:
+    from aselin.study import run_study
+    from aselin.study.cases import parse_grid, parse_random
+
+    design = _load(args)
+    if args.workers is not None and args.scheduler is not None:
+        raise InputError("--workers", "given with --scheduler: the cluster there has its own workers")
+    grids = tuple(parse_grid(design, text) for text in args.grid)
+    randoms = tuple(parse_random(design, text) for text in args.random)
+    quantities = tuple(q.strip() for q in args.quantities.split(",") if q.strip())
+    if args.amplitude_limit_deg is not None and "lco_max_amplitude_deg" not in quantities:
+        raise InputError("--amplitude-limit-deg", "given without the quantity lco_max_amplitude_deg it limits")
+    with study_progress(quiet=args.quiet) as show:
+        summary = run_study(
+            design,
+            args.out,
+            grids=grids,
+            randoms=randoms,
+            samples=args.samples,
+            seed=args.seed,
+            quantities=quantities,
+            actuator=args.actuator,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            amplitude_limit_deg=args.amplitude_limit_deg,
+            progress=show,
+        )
+    print(json.dumps(dataclasses.asdict(summary), indent=2) if args.json else summary.text())
+    return 0
+
+
+def cmd_study_plot(args: argparse.Namespace) -> int:
+    from aselin.plots.study import study_figures
+    from aselin.report.page import save_figure
+    from aselin.study import read_table
+
+    meta, rows = read_table(args.file)
+    figures = study_figures(meta, rows)
+
+    def fill(work: Path) -> None:
+        for name, fig in figures:
+            save_figure(fig, work, name, "")
+
+    folder = write_report_dir(args.out, fill, [args.file], key="--out")
+    print(f"{len(figures)} figures written to {folder}")
     return 0

@@ -177,14 +177,57 @@ def _add_allowance(sub) -> None:
     p = sub.add_parser("allowance", help="the largest freeplay gap the hinge's limit cycles and the design gust allow")
     _add_design_arguments(p, sweep_flags=False)
     _add_actuator_argument(p, failed=False)
-    p.add_argument(
-        "--amplitude-limit-deg",
-        type=_number(commands.AMPLITUDE_LIMIT_DEG),
-        metavar="X",
-        help="largest acceptable LCO amplitude up to 1.15 V_D [deg] (default 0.5, a choice: see docs/reference.md)",
-    )
+    _amplitude_limit_flag(p, "largest acceptable LCO amplitude up to 1.15 V_D [deg] (default 0.5, a choice: see docs)")
     _json_flag(p)
     p.set_defaults(run=commands.cmd_allowance, subparser=p)
+
+
+def _amplitude_limit_flag(parser: argparse.ArgumentParser, text: str) -> None:
+    """--amplitude-limit-deg X: an LCO amplitude limit [deg]."""
+    parser.add_argument("--amplitude-limit-deg", type=_number(commands.AMPLITUDE_LIMIT_DEG), metavar="X", help=text)
+
+
+def _add_study(sub) -> None:
+    """``study`` and ``study-plot``: parameter studies on Dask, and their figures."""
+    from aselin.study.cases import MAX_SAMPLES
+    from aselin.study.engine import MAX_WORKERS
+    from aselin.study.quantities import QUANTITIES
+
+    p = sub.add_parser("study", help="a grid or Monte Carlo study over design keys, on Dask, resumable")
+    _add_design_arguments(p, sweep_flags=False)
+    _add_actuator_argument(p)
+    p.add_argument("--out", required=True, metavar="FILE", help="the table, .csv or .parquet; rerun to resume it")
+    p.add_argument(
+        "--grid", action="append", default=[], metavar="KEY=START:STOP:N", help="N values (KEY=log:START:STOP:N in log)"
+    )
+    p.add_argument(
+        "--random", action="append", default=[], metavar="KEY=DIST", help="normal(MEAN,SD) or uniform(LO,HI)"
+    )
+    p.add_argument("--samples", type=_count(1, MAX_SAMPLES), default=0, metavar="N", help="draws of the --random keys")
+    p.add_argument("--seed", type=_count(0, 2**63 - 1), default=0, metavar="S", help="the draws' seed (default 0)")
+    p.add_argument(
+        "--quantities",
+        default="flutter_speed",
+        metavar="Q[,Q...]",
+        help=f"what each case computes (default flutter_speed): {', '.join(QUANTITIES)}",
+    )
+    p.add_argument(
+        "--workers",
+        type=_count(0, MAX_WORKERS),
+        metavar="N",
+        help="local Dask worker processes (default one per core; 0: in this process, without Dask)",
+    )
+    p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler (tcp://host:8786) instead")
+    _amplitude_limit_flag(
+        p, "random study: also the probability of flutter or of a stable LCO over X [deg] below 1.15 V_D"
+    )
+    _json_flag(p)
+    p.set_defaults(run=commands.cmd_study, subparser=p)
+
+    p = sub.add_parser("study-plot", help="the figures of a study table: lines, carpets, histograms and CDFs")
+    p.add_argument("file", metavar="FILE", help="a table written by aselin study")
+    p.add_argument("--out", required=True, metavar="DIR", help="figure directory, replaced atomically")
+    p.set_defaults(run=commands.cmd_study_plot, subparser=p, quiet=True, set=[])
 
 
 def _add_report(sub) -> None:
@@ -262,6 +305,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=commands.cmd_damper, subparser=p)
 
     _add_report(sub)
+    _add_study(sub)
     return parser
 
 

@@ -5,10 +5,12 @@ when done), the report's steps as plain lines when stderr is a file or a pipe, n
 from __future__ import annotations
 
 import contextlib
+import math
 import sys
+import time
 from collections.abc import Callable, Iterator
 
-__all__ = ["progress"]
+__all__ = ["progress", "study_progress"]
 
 
 @contextlib.contextmanager
@@ -32,3 +34,50 @@ def progress(what: str, *, quiet: bool, log_steps: bool = False) -> Iterator[Cal
     with Progress(*columns, console=Console(file=sys.stderr), transient=True) as bar:
         task = bar.add_task(what, total=None)
         yield lambda message: bar.update(task, description=message.strip())
+
+
+def _line(p) -> str:
+    eta = "" if p.eta_s is None else f", about {_duration(p.eta_s)} left"
+    return f"study: {p.done}/{p.total} cases done, {p.failed} failed, {p.running} running{eta}"
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+LOG_EVERY = 10.0  # [s] between the study's progress lines off a terminal
+
+
+@contextlib.contextmanager
+def study_progress(*, quiet: bool) -> Iterator[Callable[[object], None]]:
+    """A context giving ``show(progress)`` for :class:`aselin.study.engine.Progress`: a bar on a
+    terminal; off one a line every LOG_EVERY seconds and the last; nothing with ``--quiet``."""
+    if quiet:
+        yield lambda _p: None
+        return
+    if not sys.stderr.isatty():
+        last = [-math.inf]
+
+        def log(p) -> None:
+            now = time.monotonic()
+            if now - last[0] >= LOG_EVERY or p.done == p.total:
+                last[0] = now
+                print(_line(p), file=sys.stderr, flush=True)
+
+        yield log
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
+    with Progress(*columns, console=Console(file=sys.stderr), transient=True) as bar:
+        task = bar.add_task("study", total=None)
+
+        def show(p) -> None:
+            bar.update(task, completed=p.done, total=p.total, description=_line(p).removeprefix("study: "))
+
+        yield show

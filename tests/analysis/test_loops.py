@@ -16,7 +16,7 @@ from aselin.analysis.loops import CasadiOps, LoopProblem, NumpyOps, bench_plant,
 from aselin.cli import main
 from aselin.models.structure import surface_inertia
 
-from ..conftest import DATA, DESIGNS
+from ..conftest import DESIGNS
 
 BASELINE = DESIGNS / "baseline.toml"
 
@@ -202,7 +202,7 @@ def test_given_gains_without_a_bandwidth_are_refused():
     with pytest.raises(
         DesignError, match=r"ema\.gains: the loops these gains make have no finite position_bandwidth_hz"
     ):
-        design_loops(load_design(DATA / "baseline_given_gains.toml", weak))
+        design_loops(load_design(DESIGNS / "baseline_gains.toml", weak))
 
 
 def test_designed_ema_does_not_lag_above_its_passivity_frequency(baseline):

@@ -30,7 +30,7 @@ from aselin.cli import main
 from aselin.design import SECTIONS, section_type
 from aselin.errors import Bound
 
-from ..conftest import DATA, DESIGNS
+from ..conftest import DESIGNS
 
 SCRIPT = Path(sys.executable).with_name("aselin")
 EXAMPLES = int(os.environ.get("ASELIN_FUZZ_EXAMPLES", "60"))  # per strategy and run
@@ -39,7 +39,7 @@ BASELINE = str(DESIGNS / "baseline.toml")
 BINARY = str(DESIGNS / "binary.toml")
 # The baseline with its EMA's gains given: the EMA's physical keys and its gains vary on it
 # without a CasADi loop design per example (its targets' keys still vary on the baseline).
-GIVEN_GAINS = str(DATA / "baseline_given_gains.toml")
+GIVEN_GAINS = str(DESIGNS / "baseline_gains.toml")
 
 
 def _numeric_fields() -> list[tuple[str, str, Bound | None]]:

@@ -1,0 +1,167 @@
+"""Running a study: every case as a task, on Dask or in-process, its rows kept as they complete.
+
+By default the cases run on a ``distributed.LocalCluster`` of worker processes, one per core
+(``workers``); ``scheduler`` connects to an existing cluster instead; ``workers=0`` runs them
+in this process, one after another, without Dask. Dask does the scheduling, the retries and
+the workers' lives: a case whose worker dies is run again on another.
+
+The table (:mod:`aselin.study.table`) gets one row per case as it completes, so that a study
+killed half way loses only the cases that were running; run again with the same table it
+skips the cases already there (:func:`aselin.study.cases.case_id`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+from aselin import __version__
+from aselin.design import Design
+from aselin.errors import InputError
+from aselin.study.cases import Case, case_id
+from aselin.study.quantities import evaluate
+
+__all__ = ["MAX_WORKERS", "CaseRun", "Progress", "Task", "run_case", "run_cases"]
+
+MAX_WORKERS = 256  # worker processes of a local cluster
+
+
+@dataclass(frozen=True)
+class CaseRun:
+    """One case's row: its index and identity, its overrides, its quantities (NaN: none), "ok"
+    or the one-line error, and the time it took [s]."""
+
+    index: int
+    case_id: str
+    values: dict[str, float]
+    quantities: dict[str, float]
+    status: str
+    elapsed_s: float
+
+
+@dataclass(frozen=True)
+class Progress:
+    """Where a study stands: cases done (this run and before), failed, running, and left."""
+
+    done: int
+    failed: int
+    running: int
+    total: int
+    eta_s: float | None  # [s] at this run's pace so far; None before its first case
+
+
+def _one_line(err: BaseException) -> str:
+    text = " ".join(str(err).split()) or type(err).__name__
+    return text if len(text) <= 300 else text[:297] + "..."
+
+
+@dataclass(frozen=True)
+class Task:
+    """A case to run: its index in the study, its overrides and its identity."""
+
+    index: int
+    case: Case
+    case_id: str
+
+
+def run_case(design: Design, task: Task, quantities: tuple[str, ...], actuator: str | None) -> CaseRun:
+    """One case: ``design`` with its overrides, its quantities; an invalid value or a failed
+    analysis is the row's status, not an exception (the study goes on)."""
+    start, case = time.perf_counter(), task.case
+    nan = dict.fromkeys(quantities, float("nan"))
+    try:
+        values = evaluate(design.with_values(case.values), quantities, actuator)
+        status = "ok"
+    except InputError as err:
+        values, status = nan, _one_line(err)
+    except Exception as err:  # the analysis failed: said, and the study goes on
+        values, status = nan, f"analysis failed: {type(err).__name__}: {_one_line(err)}"
+    return CaseRun(task.index, task.case_id, case.values, values, status, time.perf_counter() - start)
+
+
+def _in_process(tasks: list[Task], run: Callable[[Task], CaseRun]) -> Iterator[CaseRun]:
+    for task in tasks:
+        yield run(task)
+
+
+@contextlib.contextmanager
+def _client(workers: int | None, scheduler: str | None) -> Iterator[object]:
+    """A Dask client: of the cluster at ``scheduler``, or of a new local one of ``workers`` processes."""
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError, ValueError) as err:
+            raise InputError("--scheduler", f"cannot connect to {scheduler} ({_one_line(err)})") from None
+        with client:
+            yield client
+        return
+    # aselin's matrices are small: one BLAS thread per worker process (as make sets it).
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    with (
+        LocalCluster(
+            n_workers=workers or os.cpu_count() or 1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        yield client
+
+
+def _on_dask(
+    client, tasks: list[Task], design: Design, quantities: tuple[str, ...], actuator: str | None
+) -> Iterator[CaseRun]:
+    from distributed import as_completed
+
+    shared = client.scatter(design, broadcast=True)
+    futures = [
+        client.submit(run_case, shared, t, quantities, actuator, key=f"aselin-case-{t.case_id}", retries=1)
+        for t in tasks
+    ]
+    for future in as_completed(futures):
+        yield future.result()
+
+
+def run_cases(
+    design: Design,
+    cases: tuple[Case, ...],
+    quantities: tuple[str, ...],
+    *,
+    actuator: str | None,
+    context: dict[str, object],
+    done: frozenset[str] = frozenset(),
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Callable[[Progress], None] = lambda _p: None,
+) -> Iterator[CaseRun]:
+    """Each case not ``done`` (by :func:`case_id` with ``context``), as it completes; ``progress``
+    after each. ``workers``: local worker processes (None: one per core; 0: in this process)."""
+    if workers is not None and (isinstance(workers, bool) or not 0 <= workers <= MAX_WORKERS):
+        raise InputError("--workers", f"got {workers!r}, expected 0 (in-process) to {MAX_WORKERS} worker processes")
+    context = {"aselin": __version__, **context}
+    tasks = [Task(i, c, case_id(c, context)) for i, c in enumerate(cases)]
+    tasks = [t for t in tasks if t.case_id not in done]
+    before = len(cases) - len(tasks)
+    with contextlib.ExitStack() as stack:
+        if (workers == 0 and scheduler is None) or not tasks:  # nothing left: no cluster started
+            rows, slots = _in_process(tasks, lambda t: run_case(design, t, quantities, actuator)), 1
+        else:
+            client = stack.enter_context(_client(workers, scheduler))
+            rows = _on_dask(client, tasks, design, quantities, actuator)
+            slots = len(client.scheduler_info().get("workers", {})) or 1
+        start, failed = time.perf_counter(), 0
+        progress(Progress(before, 0, min(len(tasks), slots), len(cases), None))
+        for finished, row in enumerate(rows, start=1):
+            failed += row.status != "ok"
+            left = len(tasks) - finished
+            pace = (time.perf_counter() - start) / finished
+            progress(Progress(before + finished, failed, min(left, slots), len(cases), pace * left))
+            yield row

@@ -1,0 +1,269 @@
+"""Issue 17: parameter studies. Cases by hand, the same table in-process and on a real 2-process
+``distributed.LocalCluster``, bad values as rows, a killed study resumed with every case once, the
+summary's probability against a hand count, and the figures holding the table's numbers."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from aselin import InputError
+from aselin.analysis.flutter import flutter_sweep
+from aselin.cli import main
+from aselin.study import read_table, run_study, summarise
+from aselin.study.cases import parse_grid, parse_random, study_cases
+
+from ..conftest import DESIGNS
+
+BASELINE = str(DESIGNS / "baseline.toml")
+SCRIPT = Path(sys.executable).with_name("aselin")
+STIFFNESS = "control_surface.stiffness_per_span"
+
+
+def test_grids_are_the_product_and_random_draws_the_same_at_every_point(baseline):
+    gj = parse_grid(baseline, "wing.GJ=1e6:2e6:3")
+    k = parse_grid(baseline, f"{STIFFNESS}=log:1e3:1e5:3")
+    assert gj.values == (1e6, 1.5e6, 2e6)
+    assert k.values == pytest.approx((1e3, 1e4, 1e5), rel=1e-12)
+    gap = parse_random(baseline, "freeplay.gap_deg=uniform(0,1)")
+    cases = study_cases((gj, k), (gap,), samples=4, seed=7)
+    assert len(cases) == 3 * 3 * 4
+    assert [c.values["wing.GJ"] for c in cases[:12]] == [1e6] * 12  # the first key varies slowest
+    draws = np.random.default_rng(7).uniform(0, 1, 4)  # NumPy's seeded generator, by hand
+    for start in range(0, len(cases), 4):  # every grid point has the same draws
+        assert [c.values["freeplay.gap_deg"] for c in cases[start : start + 4]] == list(draws)
+    assert study_cases((gj,), (gap,), samples=4, seed=7) == study_cases((gj,), (gap,), samples=4, seed=7)
+
+
+@pytest.mark.parametrize(
+    ("flag", "text", "needle"),
+    [
+        ("grid", "wing.GJ=1:2", "expected KEY=START:STOP:N"),
+        ("grid", "wing.GJ=1:2:0", "expected 1 to"),
+        ("grid", "wing.GJ=log:-1:2:3", "START and STOP > 0"),
+        ("grid", "wing.GJ=1:nan:3", "finite"),
+        ("grid", "wing.GJX=1:2:3", "unknown key (did you mean 'GJ'?)"),
+        ("grid", "hinge.actuator=1:2:3", "does not hold a number"),
+        ("random", "wing.GJ=normal(1e6,0)", "standard deviation must be > 0"),
+        ("random", "wing.GJ=uniform(2,1)", "LO < HI"),
+        ("random", "wing.GJ=beta(1,2)", "normal(MEAN,SD) or KEY=uniform(LO,HI)"),
+    ],
+)
+def test_a_bad_grid_or_distribution_is_one_line(baseline, flag, text, needle):
+    parse = parse_grid if flag == "grid" else parse_random
+    with pytest.raises(InputError, match=None) as info:
+        parse(baseline, text)
+    assert needle in str(info.value) and "\n" not in str(info.value)
+
+
+def _rows(path) -> list[dict]:
+    """The rows by case, without the times (which differ run to run)."""
+    return [
+        {k: v for k, v in r.items() if k != "elapsed_s"} for r in sorted(read_table(path)[1], key=lambda r: r["case"])
+    ]
+
+
+def _same(a: list[dict], b: list[dict]) -> bool:
+    return len(a) == len(b) and all(
+        x.keys() == y.keys()
+        and all((isinstance(v, float) and math.isnan(v) and math.isnan(y[k])) or v == y[k] for k, v in x.items())
+        for x, y in zip(a, b, strict=True)
+    )
+
+
+def test_a_local_cluster_of_two_processes_gives_the_in_process_table(baseline, tmp_path):
+    """A 2-D grid (CSV) and a random study (Parquet), each on Dask's LocalCluster (2 worker
+    processes) and with workers=0: the same rows, to the last bit; and each flutter speed is
+    the one flutter_sweep gives for that case."""
+    grids = (parse_grid(baseline, "wing.GJ=1.4e6:2e6:3"), parse_grid(baseline, f"{STIFFNESS}=log:3e3:3e4:3"))
+    randoms = (
+        parse_random(baseline, "wing.GJ=normal(1.8e6,1e5)"),
+        parse_random(baseline, f"{STIFFNESS}=uniform(5e3,5e4)"),
+    )
+    for name, kwargs in (
+        ("grid.csv", {"grids": grids}),
+        ("random.parquet", {"randoms": randoms, "samples": 6, "seed": 3}),
+    ):
+        q = ("flutter_speed", "divergence_speed", "unstable_at_v_min")
+        here = run_study(baseline, tmp_path / f"0_{name}", quantities=q, actuator="spring", workers=0, **kwargs)
+        there = run_study(baseline, tmp_path / f"2_{name}", quantities=q, actuator="spring", workers=2, **kwargs)
+        assert here.total == there.total == 9 if "grid" in name else 6
+        assert _same(_rows(tmp_path / f"0_{name}"), _rows(tmp_path / f"2_{name}"))
+        for row in _rows(tmp_path / f"2_{name}")[:3]:
+            case = baseline.with_values({"wing.GJ": row["wing.GJ"], STIFFNESS: row[STIFFNESS]})
+            assert row["flutter_speed"] == flutter_sweep(case, actuator="spring").flutter_speed
+            assert row["status"] == "ok"
+
+
+def test_an_invalid_case_is_a_row_with_its_error_and_the_study_goes_on(baseline, tmp_path):
+    out = tmp_path / "s.csv"
+    summary = run_study(
+        baseline, out, grids=(parse_grid(baseline, "wing.GJ=-1e6:2e6:4"),), actuator="spring", workers=0
+    )
+    rows = _rows(out)
+    assert [r["wing.GJ"] for r in rows] == [-1e6, 0.0, 1e6, 2e6]
+    assert "wing.GJ: got -1000000.0, expected a number in [1, 1e+12]" in rows[0]["status"]
+    assert math.isnan(rows[0]["flutter_speed"])
+    assert "wing.GJ: got 0.0" in rows[1]["status"]
+    assert [r["status"] for r in rows[2:]] == ["ok", "ok"] and summary.failed == 2
+
+
+def test_a_killed_study_rerun_finishes_with_every_case_once(tmp_path):
+    """SIGKILL once some rows are in the table; the rerun keeps them (byte for byte) and adds the rest."""
+    out = tmp_path / "s.csv"
+    argv = [str(SCRIPT), "study", BASELINE, "--out", str(out), "--actuator", "spring", "--workers", "0", "--quiet"]
+    argv += ["--grid", "wing.GJ=1e6:2e6:40", "--set", "sweep.n=1500"]
+    process = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ})
+    deadline = time.monotonic() + 120
+    while not (out.exists() and out.read_text().count("\n") >= 2 + 5):  # the two header lines and 5 rows
+        assert process.poll() is None and time.monotonic() < deadline
+        time.sleep(0.02)
+    process.send_signal(signal.SIGKILL)
+    process.communicate(timeout=60)
+    text = out.read_text()
+    kept = text.splitlines()[2:] if text.endswith("\n") else text.splitlines()[2:-1]  # not a half-written line
+    assert 5 <= len(kept) < 40
+    subprocess.run(argv, check=True, capture_output=True, timeout=300)
+    rows = _rows(out)
+    assert sorted(r["case"] for r in rows) == list(range(40))
+    assert len({r["case_id"] for r in rows}) == 40
+    assert out.read_text().splitlines()[2 : 2 + len(kept)] == kept
+
+
+def test_the_probability_of_flutter_is_the_hand_count_with_wilsons_interval(baseline, tmp_path):
+    out = tmp_path / "mc.csv"
+    spread = parse_random(baseline, f"{STIFFNESS}=uniform(3e3,3e4)")
+    summary = run_study(baseline, out, randoms=(spread,), samples=40, seed=1, actuator="spring", workers=0)
+    rows = _rows(out)
+    clearance = 1.15 * 65.0
+    k, n = sum(r["flutter_speed"] < clearance for r in rows), len(rows)
+    assert 0 < k < n  # the seed's Table 2.2: 1e4 N m/rad/m flutters at 74.8 m/s, just below 74.75
+    assert summary.flutter_probability == k / n and summary.flutter_cases == n
+    p, z = k / n, 1.959963984540054  # Wilson's interval by its formula
+    centre, half = (
+        (p + z * z / (2 * n)) / (1 + z * z / n),
+        z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)),
+    )
+    assert summary.flutter_interval == pytest.approx((centre - half, centre + half), rel=1e-9)
+    assert summarise(*read_table(out)).flutter_probability == k / n  # and again from the file alone
+    assert f"= {k / n:.4f}" in summary.text()
+
+
+def test_rerunning_resumes_and_another_study_or_a_foreign_file_is_never_touched(tmp_path, capsys):
+    out = tmp_path / "s.csv"
+    argv = [
+        "study",
+        BASELINE,
+        "--out",
+        str(out),
+        "--grid",
+        "wing.GJ=1e6:2e6:3",
+        "--actuator",
+        "spring",
+        "--workers",
+        "0",
+    ]
+    assert main([*argv, "--quiet"]) == 0
+    first = out.read_bytes()
+    assert main([*argv, "--quiet"]) == 0
+    assert out.read_bytes() == first and "(0 computed now, 3 from an earlier run)" in capsys.readouterr().out
+    assert main([*argv[:-5], "wing.GJ=1e6:2e6:4", *argv[-4:]]) == 2
+    assert "holds another study (its grid differ)" in capsys.readouterr().err and out.read_bytes() == first
+    foreign = tmp_path / "notes.csv"
+    foreign.write_text("my,own,data\n")
+    assert main(["study", BASELINE, "--out", str(foreign), "--grid", "wing.GJ=1e6:2e6:3", "--workers", "0"]) == 2
+    assert "not an aselin study table" in capsys.readouterr().err and foreign.read_text() == "my,own,data\n"
+
+
+@pytest.mark.parametrize(
+    ("extra", "needle"),
+    [
+        (
+            ["--grid", "wing.GJ=1e6:2e6:3", "--workers", "1", "--scheduler", "tcp://127.0.0.1:1"],
+            "given with --scheduler",
+        ),
+        (["--grid", "wing.GJ=1e6:2e6:3", "--scheduler", "tcp://127.0.0.1:1"], "--scheduler: cannot connect"),
+        (["--grid", "wing.GJ=1e6:2e6:3", "--quantities", "flutter_sped"], "unknown flutter_sped"),
+        (["--grid", "wing.GJ=1e6:2e6:3", "--samples", "3"], "given without --random"),
+        (["--random", "wing.GJ=uniform(1e6,2e6)"], "--samples: got 0"),
+        (["--grid", "wing.GJ=1e6:2e6:1000", "--grid", f"{STIFFNESS}=1e3:1e5:1000"], "1000000 cases, expected at most"),
+        ([], "nothing to vary"),
+    ],
+)
+def test_study_misuse_exits_2_on_one_line_and_writes_nothing(tmp_path, capsys, extra, needle):
+    out = tmp_path / "s.csv"
+    assert main(["study", BASELINE, "--out", str(out), *extra]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_study_plot_draws_the_tables_numbers(baseline, tmp_path, monkeypatch):
+    """One grid key: the line holds the table's flutter speeds; two: the carpet; random: the CDF
+    reaches the share of cases that have the quantity."""
+    import matplotlib.pyplot as plt
+
+    from aselin.plots.study import study_figures
+
+    line = tmp_path / "line.csv"
+    run_study(baseline, line, grids=(parse_grid(baseline, f"{STIFFNESS}=log:1e3:1e5:5"),), actuator="spring", workers=0)
+    meta, rows = read_table(line)
+    ((name, fig),) = study_figures(meta, rows)
+    x, y = fig.axes[0].lines[0].get_data()
+    assert name == "fig_study_line_flutter_speed.png"
+    assert list(x) == [r[STIFFNESS] for r in rows] and list(y) == [r["flutter_speed"] for r in rows]
+    assert fig.axes[0].get_xscale() == "log" and "[N m/rad/m]" in fig.axes[0].get_xlabel()
+    plt.close(fig)
+    assert main(["study-plot", str(line), "--out", str(tmp_path / "figs")]) == 0
+    assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == [
+        ".aselin-report",
+        "fig_study_line_flutter_speed.png",
+        "fig_study_line_flutter_speed.svg",
+    ]
+    assert main(["study-plot", str(tmp_path / "missing.csv"), "--out", str(tmp_path / "f2")]) == 2
+
+
+def test_the_probability_of_flutter_or_an_lco_above_the_limit_is_the_hand_count(tmp_path):
+    """The Monte Carlo of the README, small: the EMA with its gains given, freeplay 0-1 deg; a case
+    fails if it flutters below 1.15 V_D or has a stable DF cycle above 0.5 deg up to it. And the
+    random study's figures: the empirical CDF steps through the sorted amplitudes."""
+    from aselin import load_design
+    from aselin.plots.study import study_figures
+
+    design = load_design(DESIGNS / "baseline_gains.toml")
+    randoms = (
+        parse_random(design, "freeplay.gap_deg=uniform(0,1)"),
+        parse_random(design, "ema.transmission_stiffness=uniform(6e5,9e5)"),
+    )
+    out = tmp_path / "mc.parquet"
+    q = ("flutter_speed", "lco_max_amplitude_deg")
+    summary = run_study(
+        design,
+        out,
+        randoms=randoms,
+        samples=12,
+        seed=2,
+        quantities=q,
+        actuator="ema",
+        workers=0,
+        amplitude_limit_deg=0.5,
+    )
+    rows = _rows(out)
+    fails = sum(r["flutter_speed"] < 74.75 or r["lco_max_amplitude_deg"] > 0.5 for r in rows)
+    assert summary.failure_probability == fails / 12 and 0 < fails < 12
+    assert summary.failure_probability >= summary.flutter_probability
+    assert "or lco_max_amplitude_deg > 0.5" in summary.text()
+    meta, table = read_table(out)
+    figures = dict(study_figures(meta, table))
+    cdf = figures["fig_study_distribution_lco_max_amplitude_deg.png"].axes[1]
+    x, y = cdf.lines[0].get_data()
+    amplitudes = sorted(r["lco_max_amplitude_deg"] for r in table if not math.isnan(r["lco_max_amplitude_deg"]))
+    assert list(x) == amplitudes and y[-1] == pytest.approx(len(amplitudes) / 12)
