@@ -91,6 +91,7 @@ def _in_process(tasks: list[Task], run: Callable[[Task], CaseRun]) -> Iterator[C
 @contextlib.contextmanager
 def _client(workers: int | None, scheduler: str | None) -> Iterator[object]:
     """A Dask client: of the cluster at ``scheduler``, or of a new local one of ``workers`` processes."""
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
@@ -101,9 +102,12 @@ def _client(workers: int | None, scheduler: str | None) -> Iterator[object]:
         with client:
             yield client
         return
-    # aselin's matrices are small: one BLAS thread per worker process (as make sets it).
+    # aselin's matrices are small: one BLAS thread per worker process (as make sets it). Dask's
+    # statistical profiler samples every worker's stack each 10 ms: off, it made each case 20 %
+    # slower (measured on the gust onsets, 40.2 s of cases against 33.3 s in-process).
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     with (
+        dask.config.set({"distributed.worker.profile.enabled": False}),
         LocalCluster(
             n_workers=workers or os.cpu_count() or 1,
             threads_per_worker=1,
