@@ -8,7 +8,9 @@ without the quantity (no flutter, no cycle) are counted in the title, never draw
 
 from __future__ import annotations
 
+import functools
 import math
+import textwrap
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -31,6 +33,7 @@ def _key_label(key: str) -> str:
 
 
 def _title(quantity: str, rows: list[dict], values: np.ndarray) -> str:
+    """The quantity and its cases: how many, failed, and ok but without it (``values`` by row)."""
     failed = sum(r["status"] != "ok" for r in rows)
     none = int(np.sum(np.isnan(values))) - failed
     parts = [f"{len(rows)} cases"]
@@ -59,18 +62,28 @@ def _is_log(meta: dict, key: str) -> bool:
     return len(values) > 2 and values[0] > 0 and np.allclose(np.diff(np.log(values)), np.log(values[1] / values[0]))
 
 
-def _line(meta: dict, rows: list[dict], quantity: str) -> Figure:
-    key = meta["grid"][0]["key"]
+def _nothing(ax, quantity: str) -> bool:
+    """Say on ``ax`` that no case has the quantity (and return True), rather than draw empty axes."""
+    ax.text(0.5, 0.5, f"no case has a value of {quantity}", transform=ax.transAxes, ha="center", va="center")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    return True
+
+
+def _line(meta: dict, rows: list[dict], quantity: str, key: str | None = None) -> Figure:
+    key = key or meta["grid"][0]["key"]
     rows = sorted(rows, key=lambda r: r[key])
     x, y = np.array([r[key] for r in rows]), _values(rows, quantity)
     fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
+    ax.set_title(_title(quantity, rows, y), fontsize=10)
+    if not np.isfinite(y).any() and _nothing(ax, quantity):
+        return fig
     ax.plot(x, y, "o-", color="tab:blue", ms=4, label=quantity)
     if _is_log(meta, key):
         ax.set_xscale("log")
     ax.set_xlabel(_key_label(key))
     ax.set_ylabel(_label(quantity, meta["units"][quantity]))
     ax.grid(True, alpha=0.3)
-    ax.set_title(_title(quantity, rows, y), fontsize=10)
     _mark_clearance(ax, meta, quantity, vertical=False)
     return fig
 
@@ -98,7 +111,7 @@ def _carpet(meta: dict, rows: list[dict], quantity: str) -> Figure:
             getattr(ax, f"set_{axis}scale")("log")
     ax.set_xlabel(_key_label(kx))
     ax.set_ylabel(_key_label(ky))
-    ax.set_title(_title(quantity, rows, z.ravel()), fontsize=10)
+    ax.set_title(_title(quantity, rows, _values(rows, quantity)), fontsize=10)  # the cases computed
     return fig
 
 
@@ -107,7 +120,10 @@ def _distribution(meta: dict, rows: list[dict], quantity: str) -> Figure:
     ok = np.sort(y[np.isfinite(y)])
     fig, (hist, cdf) = plt.subplots(1, 2, figsize=(10, 4.2), layout="constrained")
     label = _label(quantity, meta["units"][quantity])
-    if ok.size:
+    if not ok.size:
+        _nothing(hist, quantity)
+        _nothing(cdf, quantity)
+    else:
         hist.hist(ok, bins=min(30, max(5, ok.size // 5)), color="tab:blue", alpha=0.8)
         cdf.step(ok, np.arange(1, ok.size + 1) / y.size, where="post", color="tab:blue", label="empirical CDF")
     hist.set_xlabel(label)
@@ -120,7 +136,7 @@ def _distribution(meta: dict, rows: list[dict], quantity: str) -> Figure:
         _mark_clearance(ax, meta, quantity, vertical=True)
     keys = ", ".join(f"{r['key']} {r['distribution']}({r['a']:g}, {r['b']:g})" for r in meta["random"])
     pooled = " (pooled over the grid)" if meta["grid"] else ""
-    fig.suptitle(f"{_title(quantity, rows, y)}; {keys}{pooled}", fontsize=10)
+    fig.suptitle(textwrap.fill(f"{_title(quantity, rows, y)}; {keys}{pooled}", 130), fontsize=10)
     return fig
 
 
@@ -128,12 +144,15 @@ def study_figures(meta: dict, rows: list[dict]) -> list[tuple[str, Figure]]:
     """(file name, figure) for each quantity of the study table (:func:`aselin.study.read_table`)."""
     if not rows:
         raise InputError("FILE", "the study table has no cases yet: nothing to draw")
+    varied = [g for g in meta["grid"] if len(g["values"]) > 1]  # a one-point axis is a fixed value
     if meta["random"]:
         draw, kind = _distribution, "distribution"
-    elif len(meta["grid"]) == 1:
-        draw, kind = _line, "line"
-    elif len(meta["grid"]) == 2:
+    elif len(varied) <= 1:
+        key = (varied or meta["grid"])[0]["key"]
+        draw, kind = functools.partial(_line, key=key), "line"
+    elif len(varied) == 2:
+        meta = {**meta, "grid": varied}
         draw, kind = _carpet, "carpet"
     else:
-        raise InputError("FILE", f"{len(meta['grid'])} grid keys: study-plot draws one (lines) or two (carpets)")
+        raise InputError("FILE", f"{len(varied)} grid keys vary: study-plot draws one (lines) or two (carpets)")
     return [(f"fig_study_{kind}_{q}.png", draw(meta, rows, q)) for q in meta["quantities"]]

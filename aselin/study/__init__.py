@@ -43,9 +43,17 @@ class StudySummary:
     flutter_interval: tuple[float, float] | None = None  # its Wilson interval at CONFIDENCE
     flutter_cases: int = 0  # the ok cases that count
     below_top: bool = True  # False: the sweep stops below 1.15 V_D, "no flutter" is only up to its top
+    varied_clearance: bool = False  # the study varies 1.15 V_D: each case against its own
+    diverging: int = 0  # ok cases that diverge below their 1.15 V_D (when divergence_speed is computed)
     amplitude_limit_deg: float | None = None  # [deg] an LCO above it fails a case too
     failure_probability: float | None = None  # of the ok cases that flutter or have an LCO above the limit
     failure_interval: tuple[float, float] | None = None
+
+    @property
+    def clearance_text(self) -> str:
+        if self.varied_clearance:
+            return "each case's 1.15 V_D"
+        return f"1.15 V_D = {self.clearance_speed:.2f} m/s"
 
     def text(self) -> str:
         lines = [
@@ -55,16 +63,18 @@ class StudySummary:
         if self.flutter_probability is not None:
             low, high = self.flutter_interval
             lines.append(
-                f"P(flutter_speed < 1.15 V_D = {self.clearance_speed:.2f} m/s) = {self.flutter_probability:.4f} "
+                f"P(flutter_speed < {self.clearance_text}) = {self.flutter_probability:.4f} "
                 f"({100 * CONFIDENCE:.0f} % interval {low:.4f} to {high:.4f}, Wilson, "
                 f"over {self.flutter_cases} ok cases)"
             )
             if not self.below_top:
                 lines.append("  note: the sweep stops below 1.15 V_D: a case without flutter is only clear to its top")
+            if self.diverging:
+                lines.append(f"  note: {self.diverging} of these cases diverge below their 1.15 V_D")
         if self.failure_probability is not None:
             low, high = self.failure_interval
             lines.append(
-                f"P(flutter_speed < 1.15 V_D or lco_max_amplitude_deg > {self.amplitude_limit_deg:g}) = "
+                f"P(flutter_speed < {self.clearance_text} or lco_max_amplitude_deg > {self.amplitude_limit_deg:g}) = "
                 f"{self.failure_probability:.4f} ({100 * CONFIDENCE:.0f} % interval {low:.4f} to {high:.4f})"
             )
         return "\n".join(lines)
@@ -89,14 +99,20 @@ def summarise(
     ok = [r for r in rows if r["status"] == "ok"]
     if not (random and ok and clearance is not None and "flutter_speed" in meta["quantities"]):
         return summary
-    flutters = [not math.isnan(r["flutter_speed"]) and r["flutter_speed"] < clearance for r in ok]
+    # Each case against its own 1.15 V_D and sweep (a study may vary them).
+    ok = [r for r in ok if not math.isnan(r["clearance_speed"])]
+    if not ok:
+        return summary
+    flutters = [not math.isnan(r["flutter_speed"]) and r["flutter_speed"] < r["clearance_speed"] for r in ok]
     k = sum(flutters)
     summary = dataclasses.replace(
         summary,
         flutter_probability=k / len(ok),
         flutter_interval=_wilson(k, len(ok)),
         flutter_cases=len(ok),
-        below_top=meta["sweep_top"] >= clearance,
+        below_top=all(r["sweep_top"] >= r["clearance_speed"] for r in ok),
+        varied_clearance=any(r["clearance_speed"] != clearance for r in ok),
+        diverging=sum(r.get("divergence_speed", math.inf) < r["clearance_speed"] for r in ok),
     )
     if amplitude_limit_deg is None or "lco_max_amplitude_deg" not in meta["quantities"]:
         return summary

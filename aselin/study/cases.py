@@ -51,7 +51,7 @@ class GridAxis:
     """One ``--grid`` key and its values."""
 
     key: str
-    values: tuple[float, ...]
+    values: tuple[float, ...] | tuple[int, ...]
 
 
 @dataclass(frozen=True)
@@ -73,10 +73,10 @@ class RandomKey:
 class Case:
     """One case: its overrides (key, value), in the order the keys were given."""
 
-    overrides: tuple[tuple[str, float], ...]
+    overrides: tuple[tuple[str, float | int], ...]
 
     @property
-    def values(self) -> dict[str, float]:
+    def values(self) -> dict[str, float | int]:
         return dict(self.overrides)
 
 
@@ -88,11 +88,13 @@ def _split(text: str, flag: str) -> tuple[str, str]:
     return key, spec
 
 
-def _numeric_key(design: Design, key: str, flag: str) -> None:
-    """A key a study can vary: one the design file may hold, holding a number."""
+def _numeric_key(design: Design, key: str, flag: str) -> bool:
+    """A key a study can vary: one the design file may hold, holding a number; True if a whole one."""
     annotation = design_key_type(key, flag)
-    if not any(option in (float, int) for option in typing.get_args(annotation) or (annotation,)):
+    options = typing.get_args(annotation) or (annotation,)
+    if not any(option in (float, int) for option in options):
         raise InputError(flag, f"{key} does not hold a number: a study varies numeric design keys")
+    return float not in options
 
 
 def _finite(text: str, flag: str, what: str) -> float:
@@ -109,7 +111,7 @@ def parse_grid(design: Design, text: str) -> GridAxis:
     """``KEY=START:STOP:N`` or ``KEY=log:START:STOP:N`` (START, STOP > 0) as an axis."""
     flag = "--grid"
     key, spec = _split(text, flag)
-    _numeric_key(design, key, flag)
+    whole = _numeric_key(design, key, flag)
     log = spec.startswith("log:")
     parts = spec.removeprefix("log:").split(":")
     if len(parts) != 3:
@@ -123,12 +125,16 @@ def parse_grid(design: Design, text: str) -> GridAxis:
         raise InputError(flag, f"got N = {n}, expected 1 to {MAX_GRID_POINTS} points")
     if n == 1 and start != stop:
         raise InputError(flag, f"got N = 1 from {start:g} to {stop:g}: one point needs START = STOP")
-    if log:
-        if not (start > 0 and stop > 0):
-            raise InputError(flag, f"got {text!r}: a log: grid needs START and STOP > 0")
-        values = np.geomspace(start, stop, n)
-    else:
-        values = np.linspace(start, stop, n)
+    if log and not (start > 0 and stop > 0):
+        raise InputError(flag, f"got {text!r}: a log: grid needs START and STOP > 0")
+    with np.errstate(all="ignore"):  # a span past the largest float: refused below
+        values = np.geomspace(start, stop, n) if log else np.linspace(start, stop, n)
+    if not np.all(np.isfinite(values)):
+        raise InputError(flag, f"got {text!r}: its points are not all finite numbers")
+    if whole:  # an integer key (sweep.n): whole points only, kept as integers
+        if not np.all(values == np.round(values)):
+            raise InputError(flag, f"got {text!r}: {key} holds a whole number, and these points are not all whole")
+        return GridAxis(key, tuple(int(v) for v in np.round(values)))
     return GridAxis(key, tuple(float(v) for v in values))
 
 
@@ -136,7 +142,8 @@ def parse_random(design: Design, text: str) -> RandomKey:
     """``KEY=normal(MEAN,SD)`` (SD > 0) or ``KEY=uniform(LO,HI)`` (LO < HI) as a random key."""
     flag = "--random"
     key, spec = _split(text, flag)
-    _numeric_key(design, key, flag)
+    if _numeric_key(design, key, flag):
+        raise InputError(flag, f"{key} holds a whole number: vary it with --grid, not a random draw")
     match = _DISTRIBUTION.fullmatch(spec)
     if match is None:
         raise InputError(flag, f"got {text!r}, expected KEY=normal(MEAN,SD) or KEY=uniform(LO,HI)")
@@ -146,6 +153,8 @@ def parse_random(design: Design, text: str) -> RandomKey:
         raise InputError(flag, f"got {text!r}: the standard deviation must be > 0")
     if kind == "uniform" and not a < b:
         raise InputError(flag, f"got {text!r}: uniform(LO,HI) needs LO < HI")
+    if not (math.isfinite(b - a) and math.isfinite(abs(a) + 40 * abs(b))):
+        raise InputError(flag, f"got {text!r}: its draws would not all be finite numbers")
     return RandomKey(key, kind, a, b)
 
 
@@ -164,6 +173,8 @@ def study_cases(
         raise InputError("--samples", f"got {samples}, expected 1 to {MAX_SAMPLES} with --random")
     if not randoms and samples:
         raise InputError("--samples", "given without --random: a grid study has no samples")
+    if not randoms and seed:
+        raise InputError("--seed", "given without --random: a grid study draws nothing")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise InputError("--seed", f"got {seed!r}, expected a whole number >= 0")
     points = math.prod(len(g.values) for g in grids) * (samples if randoms else 1)
@@ -182,10 +193,12 @@ def study_cases(
     return tuple(out)
 
 
-def case_id(case: Case, context: dict[str, object]) -> str:
-    """The case's identity: a hash of its overrides (each value to the last bit) and of ``context``
-    (the aselin version, the base design, the hinge, the quantities)."""
+def case_id(index: int, case: Case, context: dict[str, object]) -> str:
+    """The case's identity: a hash of its place in the study, its overrides (each value to the
+    last bit) and ``context`` (the aselin version, the base design, the hinge, the quantities).
+    The place tells apart cases whose overrides are the same (a grid from START to START)."""
     text = json.dumps(
-        {"overrides": [[k, float(v).hex()] for k, v in case.overrides], "context": context}, sort_keys=True
+        {"index": index, "overrides": [[k, float(v).hex()] for k, v in case.overrides], "context": context},
+        sort_keys=True,
     )
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]

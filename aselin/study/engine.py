@@ -15,6 +15,8 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import signal
+import threading
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -41,6 +43,8 @@ class CaseRun:
     quantities: dict[str, float]
     status: str
     elapsed_s: float
+    clearance_speed: float = float("nan")  # [m/s] 1.15 V_D of the case's own design (NaN: none, or invalid)
+    sweep_top: float = float("nan")  # [m/s] its sweep's top speed
 
 
 @dataclass(frozen=True)
@@ -73,14 +77,19 @@ def run_case(design: Design, task: Task, quantities: tuple[str, ...], actuator: 
     analysis is the row's status, not an exception (the study goes on)."""
     start, case = time.perf_counter(), task.case
     nan = dict.fromkeys(quantities, float("nan"))
+    clearance = top = float("nan")
     try:
-        values = evaluate(design.with_values(case.values), quantities, actuator)
+        variant = design.with_values(case.values)
+        clearance = float("nan") if variant.clearance_speed is None else variant.clearance_speed
+        top = variant.sweep.v_max
+        values = evaluate(variant, quantities, actuator)
         status = "ok"
     except InputError as err:
         values, status = nan, _one_line(err)
     except Exception as err:  # the analysis failed: said, and the study goes on
         values, status = nan, f"analysis failed: {type(err).__name__}: {_one_line(err)}"
-    return CaseRun(task.index, task.case_id, case.values, values, status, time.perf_counter() - start)
+    elapsed = time.perf_counter() - start
+    return CaseRun(task.index, task.case_id, case.values, values, status, elapsed, clearance, top)
 
 
 def _in_process(tasks: list[Task], run: Callable[[Task], CaseRun]) -> Iterator[CaseRun]:
@@ -97,7 +106,7 @@ def _client(workers: int | None, scheduler: str | None) -> Iterator[object]:
     if scheduler is not None:
         try:
             client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError, ValueError) as err:
+        except (OSError, TimeoutError, ValueError, TypeError) as err:  # TypeError: tls:// without a context
             raise InputError("--scheduler", f"cannot connect to {scheduler} ({_one_line(err)})") from None
         with client:
             yield client
@@ -108,16 +117,32 @@ def _client(workers: int | None, scheduler: str | None) -> Iterator[object]:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     with (
         dask.config.set({"distributed.worker.profile.enabled": False}),
-        LocalCluster(
+        _workers_ignore_ctrl_c(),
+    ):
+        cluster = LocalCluster(
             n_workers=workers or os.cpu_count() or 1,
             threads_per_worker=1,
             processes=True,
             dashboard_address=None,
             silence_logs=logging.ERROR,
-        ) as cluster,
-        Client(cluster) as client,
-    ):
+        )
+    with cluster, Client(cluster) as client:
         yield client
+
+
+@contextlib.contextmanager
+def _workers_ignore_ctrl_c() -> Iterator[None]:
+    """While the local workers start: Ctrl-C ignored, so that they inherit it ignored. A Ctrl-C
+    at the terminal reaches them too; this process stops the study and closes them, instead of
+    each printing its own traceback."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _on_dask(
@@ -125,7 +150,10 @@ def _on_dask(
 ) -> Iterator[CaseRun]:
     from distributed import as_completed
 
-    shared = client.scatter(design, broadcast=True)
+    try:
+        shared = client.scatter(design, broadcast=True, timeout=30)
+    except TimeoutError:
+        raise InputError("--scheduler", "the cluster has no workers (none joined within 30 s)") from None
     futures = [
         client.submit(run_case, shared, t, quantities, actuator, key=f"aselin-case-{t.case_id}", retries=1)
         for t in tasks
@@ -151,7 +179,7 @@ def run_cases(
     if workers is not None and (isinstance(workers, bool) or not 0 <= workers <= MAX_WORKERS):
         raise InputError("--workers", f"got {workers!r}, expected 0 (in-process) to {MAX_WORKERS} worker processes")
     context = {"aselin": __version__, **context}
-    tasks = [Task(i, c, case_id(c, context)) for i, c in enumerate(cases)]
+    tasks = [Task(i, c, case_id(i, c, context)) for i, c in enumerate(cases)]
     tasks = [t for t in tasks if t.case_id not in done]
     before = len(cases) - len(tasks)
     with contextlib.ExitStack() as stack:

@@ -30,7 +30,7 @@ from collections.abc import Callable
 from aselin.analysis.damper import damper_design
 from aselin.analysis.flutter import FlutterResult, flutter_sweep
 from aselin.analysis.lco import LcoResult, lco_analysis
-from aselin.design import ACTUATOR_KINDS, Design
+from aselin.design import ACTUATOR_KINDS, Design, DesignError
 from aselin.errors import InputError
 
 __all__ = ["QUANTITIES", "UNITS", "check_quantities", "evaluate"]
@@ -139,6 +139,8 @@ def _exact_amplitude(design: Design, actuator: str | None) -> float:
 def _gust_onset(design: Design, actuator: str | None) -> float:
     from aselin.sim.validation import gust_onsets
 
+    if design.gust is None:
+        raise DesignError("gust", "missing, expected a table: the onset is that of the design gust")
     gap = 0.0 if design.freeplay is None else design.freeplay.gap_deg
     (onset,) = gust_onsets(design, (gap,), actuator=actuator, n_scan=ONSET_SCAN, t_end=ONSET_T_END)
     if onset.simulated_speed is not None:

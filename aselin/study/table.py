@@ -18,6 +18,7 @@ import io
 import json
 import math
 from dataclasses import dataclass, field
+from glob import escape as glob_escape
 from pathlib import Path
 
 from aselin.errors import InputError
@@ -32,7 +33,11 @@ _PARQUET_KEY = b"aselin_study"
 
 
 def _columns(meta: dict) -> list[str]:
-    return ["case", "case_id", *meta["keys"], *meta["quantities"], "status", "elapsed_s"]
+    return ["case", "case_id", *_numbers(meta)[:-1], "status", "elapsed_s"]
+
+
+def _numbers(meta: dict) -> tuple[str, ...]:
+    return (*meta["keys"], *meta["quantities"], "clearance_speed", "sweep_top", "elapsed_s")
 
 
 def _read_meta(path: Path) -> dict | None:
@@ -56,50 +61,77 @@ def _cell(value: str) -> float:
     return math.nan if value == "" else float(value)
 
 
-def read_table(path: Path | str) -> tuple[dict, list[dict]]:
-    """(the study, its rows as dicts: numbers as floats, NaN where empty) of a study table."""
-    path = Path(path)
-    meta = _read_meta(path) if path.is_file() else None
-    if meta is None:
-        raise InputError("FILE", f"got {path}, which is not an aselin study table (.csv or .parquet)")
+def _records(path: Path, meta: dict) -> list[dict]:
+    """The file's rows as they are stored (strings from a CSV, typed from Parquet)."""
     if path.suffix == ".parquet":
         import pyarrow.parquet as pq
 
-        rows = pq.read_table(path).to_pylist()
-        for row in rows:
-            for k, v in row.items():
-                if v is None and k not in ("status", "case_id"):
-                    row[k] = math.nan
-        return meta, rows
+        return pq.read_table(path).to_pylist()
     text = path.read_text(encoding="utf-8")
     body = text.split("\n", 1)[1] if "\n" in text else ""
     if body and not body.endswith("\n"):  # the line a killed study was writing
         body = body[: body.rfind("\n") + 1]
-    rows = []
-    for record in csv.DictReader(io.StringIO(body)):
-        row: dict = {"case": int(record["case"]), "case_id": record["case_id"], "status": record["status"]}
-        for k in (*meta["keys"], *meta["quantities"], "elapsed_s"):
-            row[k] = _cell(record[k])
-        rows.append(row)
+    reader = csv.DictReader(io.StringIO(body))
+    if reader.fieldnames is not None and list(reader.fieldnames) != _columns(meta):
+        raise ValueError("its header is not the study's columns")
+    return list(reader)
+
+
+def read_table(path: Path | str) -> tuple[dict, list[dict]]:
+    """(the study, its rows as dicts: numbers as floats, NaN where empty, each case once) of a
+    study table; an :class:`InputError` naming the row that cannot be read."""
+    path = Path(path)
+    meta = _read_meta(path) if path.is_file() else None
+    if meta is None:
+        raise InputError("FILE", f"got {path}, which is not an aselin study table (.csv or .parquet)")
+    rows, seen = [], set()
+    try:
+        records = _records(path, meta)
+    except Exception as err:  # a table edited by hand, or cut short: said, never a traceback
+        raise InputError("FILE", f"{path} cannot be read as its study's table ({_short(err)})") from None
+    for number, record in enumerate(records, start=1):
+        try:
+            if path.suffix == ".csv" and (None in record or None in record.values()):
+                raise ValueError(f"{len(record) - (None in record)} cells where the study has {len(_columns(meta))}")
+            row: dict = {"case": int(record["case"]), "case_id": str(record["case_id"])}
+            row["status"] = str(record["status"])
+            for k in _numbers(meta):
+                v = record[k]
+                row[k] = math.nan if v is None else _cell(v) if isinstance(v, str) else float(v)
+        except (KeyError, TypeError, ValueError) as err:
+            raise InputError("FILE", f"{path}: row {number} cannot be read ({_short(err)}): fix or remove it") from None
+        if row["case_id"] not in seen:  # a case written twice (two runs into one file): once
+            seen.add(row["case_id"])
+            rows.append(row)
     return meta, rows
+
+
+def _short(err: BaseException) -> str:
+    text = " ".join(str(err).split()) or type(err).__name__
+    return text if len(text) <= 200 else text[:197] + "..."
 
 
 @dataclass
 class StudyTable:
-    """The open table of one study: its rows so far, and where they go."""
+    """The open table of one study: its rows so far, and where they go; ``lock`` keeps a second
+    study from writing the same file at the same time."""
 
     path: Path
     meta: dict
     rows: list[dict] = field(default_factory=list)
+    lock: object = None
 
     @property
     def done(self) -> frozenset[str]:
         return frozenset(r["case_id"] for r in self.rows)
 
     def close(self) -> None:
-        """Create the file of a study that computed nothing new (every case failed to start)."""
+        """Create the file of a study that computed nothing new, and let another study have it."""
         if not self.path.exists():
             self._write_all()
+        if self.lock is not None:
+            self.lock.close()  # the lock goes with its descriptor
+            self.lock = None
 
     def _write_all(self) -> None:
         if self.path.suffix == ".csv":
@@ -114,6 +146,8 @@ class StudyTable:
             "case_id": run.case_id,
             **run.values,
             **run.quantities,
+            "clearance_speed": run.clearance_speed,
+            "sweep_top": run.sweep_top,
             "status": run.status,
             "elapsed_s": run.elapsed_s,
         }
@@ -152,18 +186,48 @@ def _csv_line(row: dict, meta: dict) -> str:
     return out.getvalue()
 
 
+def _locked(target: Path):
+    """An exclusive lock on ``target``'s sibling ``.NAME.lock`` (an open file; closing it frees
+    the lock), or an :class:`InputError` when another study holds it."""
+    import fcntl
+
+    try:
+        stream = (target.parent / f".{target.name}.lock").open("a")
+    except OSError as err:
+        raise InputError("--out", f"cannot write in {target.parent} ({err.strerror or err})") from None
+    try:
+        fcntl.flock(stream, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        stream.close()
+        raise InputError(
+            "--out", f"{target} is being written by another aselin study now: wait for it, or use another --out"
+        ) from None
+    for stale in target.parent.glob(glob_escape(f".{target.name}.") + "*.tmp"):  # of a study killed mid-write
+        stale.unlink(missing_ok=True)
+    return stream
+
+
 def open_table(path: Path | str, meta: dict, inputs: tuple[Path | str | None, ...] = ()) -> StudyTable:
     """The table at ``path`` for the study ``meta``: new, or the one an earlier run of the same
-    study left (its rows kept, a half-written last line dropped); refused when it holds another
-    study or is not aselin's."""
+    study left (its rows kept, each case once, a half-written last line dropped); refused when it
+    holds another study, is not aselin's, or another study is writing it."""
     target = Path(path)
     if target.suffix not in SUFFIXES:
         raise InputError("--out", f"got {path}, expected a .csv or .parquet file")
     target = check_file_target(
         target, inputs, key="--out", ours=lambda p: _read_meta(p) is not None, what="study table (.csv or .parquet)"
     )
+    lock = _locked(target)
+    try:
+        return _opened(target, meta, lock, path)
+    except BaseException:
+        lock.close()
+        raise
+
+
+def _opened(target: Path, meta: dict, lock, path: Path | str) -> StudyTable:
     if not target.exists():
-        return StudyTable(target, meta)  # created with its first row (or by close())
+        return StudyTable(target, meta, lock=lock)  # created with its first row (or by close())
     old, rows = read_table(target)
     if old != json.loads(json.dumps(meta, sort_keys=True)):
         differs = sorted(k for k in {*old, *meta} if old.get(k) != meta.get(k))
@@ -171,7 +235,6 @@ def open_table(path: Path | str, meta: dict, inputs: tuple[Path | str | None, ..
             "--out",
             f"{path} holds another study (its {', '.join(differs)} differ): use another --out; nothing was touched",
         )
-    table = StudyTable(target, meta, rows)
-    if target.suffix == ".csv":  # rewritten whole once, without a half-written last line
-        table._write_all()
+    table = StudyTable(target, meta, rows, lock)
+    table._write_all()  # rewritten whole once: each case once, no half-written last line
     return table

@@ -120,7 +120,7 @@ def test_a_killed_study_rerun_finishes_with_every_case_once(tmp_path):
     """SIGKILL once some rows are in the table; the rerun keeps them (byte for byte) and adds the rest."""
     out = tmp_path / "s.csv"
     argv = [str(SCRIPT), "study", BASELINE, "--out", str(out), "--actuator", "spring", "--workers", "0", "--quiet"]
-    argv += ["--grid", "wing.GJ=1e6:2e6:40", "--set", "sweep.n=1500"]
+    argv += ["--grid", "wing.GJ=1e6:2e6:24", "--set", "sweep.n=1500"]
     process = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ})
     deadline = time.monotonic() + 120
     while not (out.exists() and out.read_text().count("\n") >= 2 + 5):  # the two header lines and 5 rows
@@ -130,11 +130,11 @@ def test_a_killed_study_rerun_finishes_with_every_case_once(tmp_path):
     process.communicate(timeout=60)
     text = out.read_text()
     kept = text.splitlines()[2:] if text.endswith("\n") else text.splitlines()[2:-1]  # not a half-written line
-    assert 5 <= len(kept) < 40
+    assert 5 <= len(kept) < 24
     subprocess.run(argv, check=True, capture_output=True, timeout=300)
     rows = _rows(out)
-    assert sorted(r["case"] for r in rows) == list(range(40))
-    assert len({r["case_id"] for r in rows}) == 40
+    assert sorted(r["case"] for r in rows) == list(range(24))
+    assert len({r["case_id"] for r in rows}) == 24
     assert out.read_text().splitlines()[2 : 2 + len(kept)] == kept
 
 
@@ -190,7 +190,7 @@ def test_rerunning_resumes_and_another_study_or_a_foreign_file_is_never_touched(
             ["--grid", "wing.GJ=1e6:2e6:3", "--workers", "1", "--scheduler", "tcp://127.0.0.1:1"],
             "given with --scheduler",
         ),
-        (["--grid", "wing.GJ=1e6:2e6:3", "--scheduler", "tcp://127.0.0.1:1"], "--scheduler: cannot connect"),
+        (["--grid", "wing.GJ=1e6:2e6:3", "--scheduler", "tls://127.0.0.1:1"], "--scheduler: cannot connect"),
         (["--grid", "wing.GJ=1e6:2e6:3", "--quantities", "flutter_sped"], "unknown flutter_sped"),
         (["--grid", "wing.GJ=1e6:2e6:3", "--samples", "3"], "given without --random"),
         (["--random", "wing.GJ=uniform(1e6,2e6)"], "--samples: got 0"),
@@ -267,3 +267,94 @@ def test_the_probability_of_flutter_or_an_lco_above_the_limit_is_the_hand_count(
     x, y = cdf.lines[0].get_data()
     amplitudes = sorted(r["lco_max_amplitude_deg"] for r in table if not math.isnan(r["lco_max_amplitude_deg"]))
     assert list(x) == amplitudes and y[-1] == pytest.approx(len(amplitudes) / 12)
+
+
+# --- what the adversarial review found -------------------------------------------------------
+
+
+def test_a_table_edited_by_hand_is_one_line_and_kept(tmp_path, capsys):
+    out = tmp_path / "s.csv"
+    argv = ["study", BASELINE, "--out", str(out), "--grid", "wing.GJ=1e6:2e6:3", "--actuator", "spring"]
+    assert main([*argv, "--workers", "0", "--quiet"]) == 0
+    for garbage in ("hello world\n", "3,7efa2ae9a6fa76d6,2200000.0\n", out.read_text().splitlines()[2] + ",x\n"):
+        text = out.read_text()
+        out.write_text(text + garbage)
+        for command in ([*argv, "--workers", "0", "--quiet"], ["study-plot", str(out), "--out", str(tmp_path / "f")]):
+            assert main(command) == 2
+            err = capsys.readouterr().err
+            assert "row 4 cannot be read" in err and err.count("\n") == 1, err
+        assert out.read_text() == text + garbage
+        out.write_text(text)
+
+
+def test_cases_with_the_same_overrides_are_each_a_row_and_two_studies_never_share_a_table(baseline, tmp_path):
+    from aselin.study.table import open_table
+
+    out = tmp_path / "s.csv"
+    run_study(baseline, out, grids=(parse_grid(baseline, "wing.GJ=2e6:2e6:3"),), actuator="spring", workers=0)
+    rows = _rows(out)
+    assert [r["case"] for r in rows] == [0, 1, 2] and len({r["case_id"] for r in rows}) == 3
+    meta = read_table(out)[0]
+    table = open_table(out, meta)
+    with pytest.raises(InputError, match="being written by another aselin study now"):
+        open_table(out, meta)
+    table.close()
+    open_table(out, meta).close()  # free again
+    out.write_text(out.read_text() + out.read_text().splitlines()[-1] + "\n")  # a row written twice
+    assert [r["case"] for r in read_table(out)[1]] == [0, 1, 2]
+
+
+def test_each_case_is_cleared_against_its_own_dive_speed(binary, tmp_path):
+    """The binary wing flutters at 82.85 m/s whatever V_D: with V_D drawn from 75-80 m/s every case's
+    1.15 V_D (86-92 m/s) is above it, so every case flutters inside its envelope."""
+    design = binary.with_values({"envelope.dive_speed": 65.0})
+    spread = parse_random(design, "envelope.dive_speed=uniform(75,80)")
+    summary = run_study(design, tmp_path / "vd.csv", randoms=(spread,), samples=4, workers=0)
+    assert summary.flutter_probability == 1.0 and "each case's 1.15 V_D" in summary.text()
+
+
+@pytest.mark.parametrize(
+    ("flag", "text", "needle"),
+    [
+        ("grid", "sweep.n=10:20:4", "are not all whole"),
+        ("random", "sweep.n=uniform(10,20)", "vary it with --grid"),
+        ("random", "wing.GJ=uniform(-1.7e308,1.7e308)", "would not all be finite"),
+        ("grid", "wing.GJ=-1.7e308:1.7e308:3", "not all finite"),
+    ],
+)
+def test_integer_keys_take_whole_points_and_huge_bounds_are_refused(baseline, flag, text, needle):
+    parse = parse_grid if flag == "grid" else parse_random
+    with pytest.raises(InputError) as info:
+        parse(baseline, text)
+    assert needle in str(info.value)
+
+
+def test_an_integer_key_is_varied_as_integers_and_a_missing_gust_is_an_error_row(binary, literature, tmp_path):
+    out = tmp_path / "n.csv"
+    run_study(binary, out, grids=(parse_grid(binary, "sweep.n=100:300:3"),), workers=0)
+    assert [r["status"] for r in _rows(out)] == ["ok"] * 3
+    out = tmp_path / "g.csv"
+    run_study(
+        binary, out, grids=(parse_grid(binary, "wing.GJ=1e6:2e6:2"),), quantities=("gust_onset_speed",), workers=0
+    )
+    assert all(r["status"].startswith("gust: missing") for r in _rows(out))
+    with pytest.raises(InputError, match="--seed: given without --random"):
+        study_cases((parse_grid(binary, "wing.GJ=1e6:2e6:2"),), seed=5)
+
+
+def test_study_plot_draws_a_one_point_axis_as_a_line_and_says_when_nothing_has_a_value(baseline, tmp_path):
+    import matplotlib.pyplot as plt
+
+    from aselin.plots.study import study_figures
+
+    out = tmp_path / "c.csv"
+    grids = (parse_grid(baseline, "wing.GJ=1e6:2e6:3"), parse_grid(baseline, "wing.EI=2e7:2e7:1"))
+    run_study(baseline, out, grids=grids, actuator="spring", workers=0)
+    ((name, fig),) = study_figures(*read_table(out))
+    assert name == "fig_study_line_flutter_speed.png" and fig.axes[0].get_xlabel().startswith("wing.GJ")
+    plt.close(fig)
+    out = tmp_path / "bad.csv"
+    run_study(baseline, out, grids=(parse_grid(baseline, "wing.GJ=-2:-1:2"),), actuator="spring", workers=0)
+    ((_, fig),) = study_figures(*read_table(out))
+    assert "2 failed" in fig.axes[0].get_title() and "no case has a value" in fig.axes[0].texts[0].get_text()
+    plt.close(fig)
