@@ -154,12 +154,19 @@ def _on_dask(
         shared = client.scatter(design, broadcast=True, timeout=30)
     except TimeoutError:
         raise InputError("--scheduler", "the cluster has no workers (none joined within 30 s)") from None
-    futures = [
-        client.submit(run_case, shared, t, quantities, actuator, key=f"aselin-case-{t.case_id}", retries=1)
+    futures = {
+        client.submit(run_case, shared, t, quantities, actuator, key=f"aselin-case-{t.case_id}", retries=1): t
         for t in tasks
-    ]
+    }
     for future in as_completed(futures):
-        yield future.result()
+        try:
+            yield future.result()
+        except Exception as err:  # run_case keeps its own errors: this is the worker lost, past the retry
+            t = futures[future]
+            nan = dict.fromkeys(quantities, float("nan"))
+            yield CaseRun(
+                t.index, t.case_id, t.case.values, nan, f"analysis failed: {type(err).__name__}: {_one_line(err)}", 0.0
+            )
 
 
 def run_cases(
