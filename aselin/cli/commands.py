@@ -168,21 +168,24 @@ def cmd_damper(args: argparse.Namespace) -> int:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
+    from aselin.report.settings import ReportSettings
+
     inputs = [args.design] if args.compare is None else list(args.compare)
     check_report_dir(args.out, inputs, key="--out")
+    settings = ReportSettings(workers=args.workers)
     if args.compare is not None:
         from aselin.report.compare import write_comparison
 
         a, b = (_load(args, path) for path in args.compare)
         with progress("report --compare", quiet=args.quiet, log_steps=True) as step:
-            out = write_comparison(a, b, Path(args.out), progress=step)
+            out = write_comparison(a, b, Path(args.out), settings=settings, progress=step)
         print(f"comparison written to {out}", file=sys.stderr)
         return 0
     from aselin.report import write_report
 
     design = _load(args)
     with progress("report", quiet=args.quiet, log_steps=True) as step:
-        out = write_report(design, Path(args.out), progress=step)
+        out = write_report(design, Path(args.out), progress=step, settings=settings)
     print(f"report written to {out}", file=sys.stderr)
     return 0
 

@@ -190,7 +190,6 @@ def _amplitude_limit_flag(parser: argparse.ArgumentParser, text: str) -> None:
 def _add_study(sub) -> None:
     """``study`` and ``study-plot``: parameter studies on Dask, and their figures."""
     from aselin.study.cases import MAX_SAMPLES
-    from aselin.study.engine import MAX_WORKERS
     from aselin.study.quantities import QUANTITIES
 
     p = sub.add_parser("study", help="a grid or Monte Carlo study over design keys, on Dask, resumable")
@@ -211,12 +210,7 @@ def _add_study(sub) -> None:
         metavar="Q[,Q...]",
         help=f"what each case computes (default flutter_speed): {', '.join(QUANTITIES)}",
     )
-    p.add_argument(
-        "--workers",
-        type=_count(0, MAX_WORKERS),
-        metavar="N",
-        help="local Dask worker processes (default one per core; 0: in this process, without Dask)",
-    )
+    _workers_flag(p, "the cases")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler (tcp://host:8786) instead")
     _amplitude_limit_flag(
         p, "random study: also the probability of flutter or of a stable LCO over X [deg] below 1.15 V_D"
@@ -240,7 +234,21 @@ def _add_report(sub) -> None:
         help="instead of DESIGN: the reports of two design files and their comparison (--set applies to both)",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="report directory, replaced atomically")
+    _workers_flag(p, "the report's grids over hinges and gaps", default=0)
     p.set_defaults(run=commands.cmd_report, subparser=p)
+
+
+def _workers_flag(parser: argparse.ArgumentParser, what: str, default: int | None = None) -> None:
+    from aselin.study.engine import MAX_WORKERS
+
+    said = "one per core" if default is None else f"{default}, in this process"
+    parser.add_argument(
+        "--workers",
+        type=_count(0, MAX_WORKERS),
+        default=default,
+        metavar="N",
+        help=f"local Dask worker processes for {what} (default {said}; 0: in this process, without Dask)",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:

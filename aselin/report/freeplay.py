@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from pathlib import Path
 
@@ -37,6 +38,7 @@ from aselin.sim.validation import (
     isolated_branches,
     validate_lco,
 )
+from aselin.study.engine import map_in_order
 
 __all__ = ["freeplay_section", "listed_text"]
 
@@ -204,6 +206,17 @@ def _validation_caption(kind: str, validation: LcoValidation, entry: dict, low_o
     )
 
 
+def _hinge_cycles(with_gap: Design, kind: str, *, t_end: float) -> tuple[LcoValidation, int | None, ExactLcoResult]:
+    """One hinge's DF cycles against the simulation, how many exact orbits sit at its isolated
+    DF cycles (None: it has none), and its exact cycles at the DF's speeds (one task of the grid)."""
+    validation = validate_lco(with_gap, actuator=kind, t_end=t_end)
+    low = [b["from_speed"] for b in _validation_entry(validation)["isolated_df_branches"]]
+    low_orbits = (
+        len(exact_lco_analysis(with_gap, actuator=kind, speeds=low, continuation=False).orbits) if low else None
+    )
+    return validation, low_orbits, exact_lco_analysis(with_gap, actuator=kind, speeds=validation.df.speeds)
+
+
 def _validation(
     design: Design,
     with_gap: Design,
@@ -231,17 +244,13 @@ def _validation(
     )
     rows = [Row(header, header=True)]
     figures = []
-    for kind in kinds:
-        progress(f"  freeplay: DF against simulation ({kind})")
-        validation = validate_lco(with_gap, actuator=kind, t_end=settings.validation_t_end)
+    progress(f"  freeplay: DF, simulation and exact cycles ({', '.join(kinds)})")
+    cycles = map_in_order(
+        functools.partial(_hinge_cycles, with_gap, t_end=settings.validation_t_end), kinds, workers=settings.workers
+    )
+    for kind, (validation, low_orbits, exact) in zip(kinds, cycles, strict=True):
         summary[kind] = entry = _validation_entry(validation)
-        low = [b["from_speed"] for b in entry["isolated_df_branches"]]
-        low_orbits = (
-            len(exact_lco_analysis(with_gap, actuator=kind, speeds=low, continuation=False).orbits) if low else None
-        )
         entry["isolated_exact_orbits"] = low_orbits
-        progress(f"  freeplay: exact cycles ({kind})")
-        exact = exact_lco_analysis(with_gap, actuator=kind, speeds=validation.df.speeds)
         entry["exact_stable_speeds"] = [o.speed for o in exact.orbits if o.stable]
         entry["exact_bifurcations"] = [b.to_json() for b in exact.bifurcations]
         figures.append(
@@ -649,6 +658,7 @@ def freeplay_section(
             actuator=kind,
             n_scan=settings.onset_scan,
             t_end=settings.onset_t_end,
+            map_gaps=functools.partial(map_in_order, workers=settings.workers),
         )
         summary["gust_onset"] = [o.to_json() for o in onsets]
         linear = onsets[0].simulated_speed

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -366,10 +368,12 @@ def gust_onsets(
     actuator: str | None = None,
     n_scan: int = 12,
     t_end: float = 20.0,
+    map_gaps: Callable[[Callable, list], list] | None = None,
 ) -> tuple[GustOnset, ...]:
     """For each gap: scan speeds up to the linear flutter speed with the design gust from rest,
     then bisect to ONSET_RESOLUTION. The linear flutter speed and the DF onset (homogeneous: the
-    same for every gap) are computed once."""
+    same for every gap) are computed once; ``map_gaps(function, gaps)`` runs the gaps (default:
+    one after another; the report passes :func:`aselin.study.engine.map_in_order`)."""
 
     linear = flutter_sweep(design, actuator=actuator).flutter_speed
     df_speed = None
@@ -381,25 +385,38 @@ def gust_onsets(
             lco_analysis(design.with_values({"freeplay.gap_deg": some_gap}), actuator=actuator)
         )
     top = linear if linear is not None else design.sweep.v_max
-    out = []
-    for gap_deg in gaps_deg:
-        if gap_deg == 0:  # linear: the gust response dies out exactly below the flutter speed
-            out.append(GustOnset(0.0, linear, linear, "eigenvalues"))
-            continue
-        low, high, at = gust_onset(design, gap_deg, top, actuator=actuator, n_scan=n_scan, t_end=t_end)
-        out.append(
-            GustOnset(
-                gap_deg,
-                high,
-                df_speed,
-                "simulation",
-                low,
-                None if at is None else float(np.abs(at.relative).max() / at.half_gap),
-                None if at is None else at.lco.amplitude_ratio,
-                None if at is None or at.limit_use is None else max(at.limit_use),
-            )
-        )
-    return tuple(out)
+    each = functools.partial(
+        _onset_at_gap, design, linear=linear, df_speed=df_speed, top=top, actuator=actuator, n_scan=n_scan, t_end=t_end
+    )
+    gaps = list(gaps_deg)
+    return tuple(map_gaps(each, gaps) if map_gaps is not None else [each(g) for g in gaps])
+
+
+def _onset_at_gap(
+    design: Design,
+    gap_deg: float,
+    *,
+    linear: float | None,
+    df_speed: float | None,
+    top: float,
+    actuator: str | None,
+    n_scan: int,
+    t_end: float,
+) -> GustOnset:
+    """One gap's onset of :func:`gust_onsets` (one task of its grid)."""
+    if gap_deg == 0:  # linear: the gust response dies out exactly below the flutter speed
+        return GustOnset(0.0, linear, linear, "eigenvalues")
+    low, high, at = gust_onset(design, gap_deg, top, actuator=actuator, n_scan=n_scan, t_end=t_end)
+    return GustOnset(
+        gap_deg,
+        high,
+        df_speed,
+        "simulation",
+        low,
+        None if at is None else float(np.abs(at.relative).max() / at.half_gap),
+        None if at is None else at.lco.amplitude_ratio,
+        None if at is None or at.limit_use is None else max(at.limit_use),
+    )
 
 
 def gust_onset(

@@ -27,7 +27,7 @@ from aselin.errors import InputError
 from aselin.study.cases import Case, case_id
 from aselin.study.quantities import evaluate
 
-__all__ = ["MAX_WORKERS", "CaseRun", "Progress", "Task", "run_case", "run_cases"]
+__all__ = ["MAX_WORKERS", "CaseRun", "Progress", "Task", "map_in_order", "run_case", "run_cases"]
 
 MAX_WORKERS = 256  # worker processes of a local cluster
 
@@ -204,3 +204,14 @@ def run_cases(
             pace = (time.perf_counter() - start) / finished
             progress(Progress(before + finished, failed, min(left, slots), len(cases), pace * left))
             yield row
+
+
+def map_in_order(function: Callable, items: list, *, workers: int | None = 0) -> list:
+    """``[function(item) for item in items]``, in order: in this process (``workers=0``) or on a
+    local Dask cluster of ``workers`` processes (None: one per core). The report's own grids run
+    through it; a deterministic ``function`` gives the same results either way, to the last bit."""
+    if workers == 0 or len(items) < 2:
+        return [function(item) for item in items]
+    with _client(min(workers or os.cpu_count() or 1, len(items)), None) as client:
+        futures = [client.submit(function, item, pure=False) for item in items]
+        return client.gather(futures)
