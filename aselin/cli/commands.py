@@ -327,6 +327,8 @@ def cmd_study(args: argparse.Namespace) -> int:
     quantities = tuple(q.strip() for q in args.quantities.split(",") if q.strip())
     if args.amplitude_limit_deg is not None and "lco_max_amplitude_deg" not in quantities:
         raise InputError("--amplitude-limit-deg", "given without the quantity lco_max_amplitude_deg it limits")
+    if args.amplitude_limit_deg is not None and not args.random:
+        raise InputError("--amplitude-limit-deg", "given without --random: a probability needs random cases")
     with study_progress(quiet=args.quiet) as show:
         summary = run_study(
             design,

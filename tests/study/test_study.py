@@ -196,6 +196,10 @@ def test_rerunning_resumes_and_another_study_or_a_foreign_file_is_never_touched(
         (["--random", "wing.GJ=uniform(1e6,2e6)"], "--samples: got 0"),
         (["--grid", "wing.GJ=1e6:2e6:1000", "--grid", f"{STIFFNESS}=1e3:1e5:1000"], "1000000 cases, expected at most"),
         ([], "nothing to vary"),
+        (
+            ["--grid", "wing.GJ=1e6:2e6:3", "--quantities", "lco_max_amplitude_deg", "--amplitude-limit-deg", "0.5"],
+            "given without --random",
+        ),
     ],
 )
 def test_study_misuse_exits_2_on_one_line_and_writes_nothing(tmp_path, capsys, extra, needle):
