@@ -27,7 +27,7 @@ from aselin.errors import InputError
 from aselin.study.cases import Case, case_id
 from aselin.study.quantities import evaluate
 
-__all__ = ["MAX_WORKERS", "CaseRun", "Progress", "Task", "map_in_order", "run_case", "run_cases"]
+__all__ = ["MAX_WORKERS", "CaseRun", "Progress", "Task", "map_in_order", "one_line", "run_case", "run_cases"]
 
 MAX_WORKERS = 256  # worker processes of a local cluster
 
@@ -58,7 +58,8 @@ class Progress:
     eta_s: float | None  # [s] at this run's pace so far; None before its first case
 
 
-def _one_line(err: BaseException) -> str:
+def one_line(err: BaseException) -> str:
+    """An error's message on one line, at most 300 characters (a row's status, a refusal)."""
     text = " ".join(str(err).split()) or type(err).__name__
     return text if len(text) <= 300 else text[:297] + "..."
 
@@ -85,9 +86,9 @@ def run_case(design: Design, task: Task, quantities: tuple[str, ...], actuator: 
         values = evaluate(variant, quantities, actuator)
         status = "ok"
     except InputError as err:
-        values, status = nan, _one_line(err)
+        values, status = nan, one_line(err)
     except Exception as err:  # the analysis failed: said, and the study goes on
-        values, status = nan, f"analysis failed: {type(err).__name__}: {_one_line(err)}"
+        values, status = nan, f"analysis failed: {type(err).__name__}: {one_line(err)}"
     elapsed = time.perf_counter() - start
     return CaseRun(task.index, task.case_id, case.values, values, status, elapsed, clearance, top)
 
@@ -107,7 +108,7 @@ def _client(workers: int | None, scheduler: str | None) -> Iterator[object]:
         try:
             client = Client(scheduler, timeout="10s")
         except (OSError, TimeoutError, ValueError, TypeError) as err:  # TypeError: tls:// without a context
-            raise InputError("--scheduler", f"cannot connect to {scheduler} ({_one_line(err)})") from None
+            raise InputError("--scheduler", f"cannot connect to {scheduler} ({one_line(err)})") from None
         with client:
             yield client
         return
@@ -165,7 +166,7 @@ def _on_dask(
             t = futures[future]
             nan = dict.fromkeys(quantities, float("nan"))
             yield CaseRun(
-                t.index, t.case_id, t.case.values, nan, f"analysis failed: {type(err).__name__}: {_one_line(err)}", 0.0
+                t.index, t.case_id, t.case.values, nan, f"analysis failed: {type(err).__name__}: {one_line(err)}", 0.0
             )
 
 

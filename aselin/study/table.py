@@ -1,8 +1,9 @@
 """A study's table: one row per case, as CSV or Parquet by the file's suffix, kept as cases complete.
 
 Columns: ``case`` (its index in the study), ``case_id`` (:func:`aselin.study.cases.case_id`),
-the varied keys, the quantities (empty / null where the model has none), ``status`` ("ok" or
-the one-line error) and ``elapsed_s``. What the study is (design, hinge, grids, random keys,
+the varied keys, the quantities (empty / null where the model has none), the case's own
+``clearance_speed`` (1.15 V_D) and ``sweep_top`` [m/s], ``status`` ("ok" or the one-line error)
+and ``elapsed_s``. What the study is (design, hinge, grids, random keys,
 seed, quantities, aselin's version, the clearance speed) is kept with it: the CSV's first line,
 ``# aselin study {json}``, and the Parquet file's schema metadata (key ``aselin_study``).
 
@@ -23,7 +24,7 @@ from pathlib import Path
 
 from aselin.errors import InputError
 from aselin.outputs import check_file_target, replace_file
-from aselin.study.engine import CaseRun
+from aselin.study.engine import CaseRun, one_line
 
 __all__ = ["SUFFIXES", "StudyTable", "open_table", "read_table"]
 
@@ -51,9 +52,7 @@ def _read_meta(path: Path) -> dict | None:
         with path.open(encoding="utf-8") as stream:
             first = stream.readline(1 << 20)
         return json.loads(first[len(_CSV_MARK) :]) if first.startswith(_CSV_MARK) else None
-    except (OSError, ValueError, UnicodeDecodeError, KeyError):
-        return None
-    except Exception:  # pyarrow's own errors on a file that is not Parquet
+    except Exception:  # unreadable, not JSON, or pyarrow's own errors on a file that is not Parquet
         return None
 
 
@@ -88,7 +87,7 @@ def read_table(path: Path | str) -> tuple[dict, list[dict]]:
     try:
         records = _records(path, meta)
     except Exception as err:  # a table edited by hand, or cut short: said, never a traceback
-        raise InputError("FILE", f"{path} cannot be read as its study's table ({_short(err)})") from None
+        raise InputError("FILE", f"{path} cannot be read as its study's table ({one_line(err)})") from None
     for number, record in enumerate(records, start=1):
         try:
             if path.suffix == ".csv" and (None in record or None in record.values()):
@@ -99,16 +98,13 @@ def read_table(path: Path | str) -> tuple[dict, list[dict]]:
                 v = record[k]
                 row[k] = math.nan if v is None else _cell(v) if isinstance(v, str) else float(v)
         except (KeyError, TypeError, ValueError) as err:
-            raise InputError("FILE", f"{path}: row {number} cannot be read ({_short(err)}): fix or remove it") from None
+            raise InputError(
+                "FILE", f"{path}: row {number} cannot be read ({one_line(err)}): fix or remove it"
+            ) from None
         if row["case_id"] not in seen:  # a case written twice (two runs into one file): once
             seen.add(row["case_id"])
             rows.append(row)
     return meta, rows
-
-
-def _short(err: BaseException) -> str:
-    text = " ".join(str(err).split()) or type(err).__name__
-    return text if len(text) <= 200 else text[:197] + "..."
 
 
 @dataclass

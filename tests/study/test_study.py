@@ -367,14 +367,19 @@ def test_study_plot_draws_a_one_point_axis_as_a_line_and_says_when_nothing_has_a
 def test_the_reports_grids_give_the_same_results_on_a_local_cluster(baseline):
     """Issue 17, item 6: the gust onsets by gap through the engine on 2 worker processes are the
     serial ones to the last bit (the report passes map_in_order as gust_onsets' map_gaps)."""
-    import functools
-
     from aselin.sim.validation import gust_onsets
     from aselin.study.engine import map_in_order
 
     kwargs = {"actuator": "spring", "n_scan": 4, "t_end": 6.0}
     gaps = (0.0, 0.3, 1.0)
     serial = gust_onsets(baseline, gaps, **kwargs)
-    parallel = gust_onsets(baseline, gaps, map_gaps=functools.partial(map_in_order, workers=2), **kwargs)
+    mapped: list = []
+
+    def on_two_workers(function, items):  # the gaps really go through the engine
+        mapped.append(items)
+        return map_in_order(function, items, workers=2)
+
+    parallel = gust_onsets(baseline, gaps, map_gaps=on_two_workers, **kwargs)
+    assert mapped == [list(gaps)]
     assert parallel == serial and [o.gap_deg for o in parallel] == list(gaps)
     assert map_in_order(abs, [-1, 2, -3], workers=0) == [1, 2, 3]
