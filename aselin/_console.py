@@ -11,6 +11,9 @@ INTERRUPTED = "aselin: interrupted; no output was left half-written"
 
 def main() -> int:
     try:
+        from aselin.outputs import catch_interrupts
+
+        catch_interrupts()
         from aselin.cli import main as run
 
         status = run()

@@ -10,6 +10,8 @@
   aselin CSV (its header line is one aselin writes), through a temporary sibling and a rename.
 - No output may be an input: a report directory may not contain the design file, a CSV may not
   be it.
+- Ctrl-C stops the run before an output is put in place, even when a library swallowed the
+  ``KeyboardInterrupt`` it raised (:func:`catch_interrupts`, installed by the console script).
 
 Every refusal and every failure to write is an :class:`aselin.errors.InputError` naming the
 output, before any computation when the caller checks first.
@@ -21,6 +23,7 @@ import contextlib
 import os
 import re
 import shutil
+import signal
 import tempfile
 from collections.abc import Callable, Iterable
 from glob import escape as glob_escape
@@ -30,6 +33,7 @@ from aselin.errors import InputError
 
 __all__ = [
     "REPORT_MARKER",
+    "catch_interrupts",
     "check_csv_target",
     "check_file_target",
     "check_report_dir",
@@ -43,6 +47,25 @@ _MARKER_TEXT = "aselin report: this directory is replaced whole by the next asel
 _WRITING = "aselin report being written by process "
 # aselin's CSV histories: t_s first, the responses' columns last (aselin.analysis.gust.history_csv)
 _CSV_HEADER = re.compile(r"t_s(,[a-z_]+)*,z_tip_m,theta_tip_rad,beta_rad")
+_INTERRUPTS: list[int] = []  # the SIGINTs received since catch_interrupts()
+
+
+def catch_interrupts() -> None:
+    """Make Ctrl-C raise ``KeyboardInterrupt`` as Python's own handler does, and remember it: an
+    interrupt that some library catches and drops still stops the run before any output of this
+    module is put in place (:func:`_check_interrupts`)."""
+
+    def interrupted(number: int, _frame: object) -> None:
+        _INTERRUPTS.append(number)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, interrupted)
+
+
+def _check_interrupts() -> None:
+    """Raise ``KeyboardInterrupt`` if Ctrl-C was pressed since :func:`catch_interrupts`."""
+    if _INTERRUPTS:
+        raise KeyboardInterrupt
 
 
 def _resolved(path: Path | str) -> Path:
@@ -157,6 +180,7 @@ def write_report_dir(
             raise InputError(key, f"cannot write in {folder.parent} ({err.strerror or err})") from None
         (work / REPORT_MARKER).write_text(f"{_WRITING}{os.getpid()}\n", encoding="utf-8")
         fill(work)
+        _check_interrupts()
         (work / REPORT_MARKER).write_text(_MARKER_TEXT, encoding="utf-8")
         os.chmod(work, 0o755)
         _replace_dir(work, folder)
@@ -236,6 +260,7 @@ def replace_file(target: Path, write: Callable[[Path], None], *, key: str) -> Pa
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(temporary, 0o666 & ~umask)  # as a file opened for writing would be, not mkstemp's 0600
+        _check_interrupts()
         os.replace(temporary, target)
     except BaseException as err:
         with contextlib.suppress(OSError):

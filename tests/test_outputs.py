@@ -4,14 +4,23 @@ that a write is whole or nothing. The command line's use of them is in tests/cli
 from __future__ import annotations
 
 import os
+import signal
 import stat
 import subprocess
 import sys
+import time
 
 import pytest
 
 from aselin.errors import InputError
-from aselin.outputs import REPORT_MARKER, check_csv_target, check_report_dir, write_csv, write_report_dir
+from aselin.outputs import (
+    REPORT_MARKER,
+    catch_interrupts,
+    check_csv_target,
+    check_report_dir,
+    write_csv,
+    write_report_dir,
+)
 
 CSV = "t_s,z_tip_m,theta_tip_rad,beta_rad\n0,0,0,0\n"
 
@@ -123,6 +132,34 @@ def test_a_report_that_fails_while_written_leaves_the_earlier_one(tmp_path, erro
         write_report_dir(out, fail)
     assert (out / "index.html").read_text(encoding="utf-8") == "old"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
+
+
+def test_a_ctrl_c_that_a_library_swallowed_still_stops_the_report_and_the_csv(tmp_path, monkeypatch):
+    """The console script's handler (catch_interrupts) remembers a SIGINT whose KeyboardInterrupt
+    some library caught and dropped: neither the report nor the CSV is put in place."""
+    monkeypatch.setattr("aselin.outputs._INTERRUPTS", [])
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        catch_interrupts()
+
+        def swallowing(folder):
+            try:  # a library's bare except around a computation hit by Ctrl-C
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(0.2)  # Python runs the handler here, in the main thread
+            except BaseException:  # what such a library does
+                pass
+            (folder / "index.html").write_text("new", encoding="utf-8")
+
+        out = tmp_path / "r"
+        _report(out)
+        with pytest.raises(KeyboardInterrupt):
+            write_report_dir(out, swallowing)
+        assert (out / "index.html").read_text(encoding="utf-8") == "old"
+        with pytest.raises(KeyboardInterrupt):
+            write_csv(tmp_path / "h.csv", CSV)
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def test_a_refused_report_runs_nothing_and_creates_nothing(tmp_path):

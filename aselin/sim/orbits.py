@@ -157,9 +157,11 @@ class _Flow:
             m = self.propagator(1.0).system((region, False))
             step = scipy.linalg.expm(m * self.step)
             powers = np.empty((CHUNK, *step.shape))
-            powers[0] = step
-            for k in range(1, CHUNK):
-                powers[k] = step @ powers[k - 1]
+            powers[0], done = step, 1
+            while done < CHUNK:  # by doubling: exp(M h)^(k + j) = exp(M h)^k exp(M h)^j, j = 1..k at once
+                more = min(done, CHUNK - done)
+                np.matmul(powers[done - 1], powers[:more], out=powers[done : done + more])
+                done += more
             self._chunks[region] = (m, powers)
         return self._chunks[region]
 

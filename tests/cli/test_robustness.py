@@ -346,15 +346,14 @@ def test_an_interrupted_report_leaves_the_previous_one_and_no_debris(tmp_path):
     """Ctrl-C during a report: exit 130, one line, the previous report byte for byte, no
     temporary folder; a run killed outright leaves one, which the next run removes before it
     starts its own (seen by interrupting that run too)."""
-    from aselin import load_design
-    from aselin.report import ReportSettings, write_report
+    from aselin.outputs import write_report_dir
 
     out = tmp_path / "report"
     command = [str(SCRIPT), "report", BINARY, "--out", str(out)]
     env = {**os.environ, "MPLBACKEND": "Agg"}
-    # The previous report, written here with short benchmark simulations: what is checked is the
-    # command line's interruption, not how the report came to be.
-    write_report(load_design(BINARY), out, settings=ReportSettings(survey_t_end=4.0))
+    # The previous report, as aselin.outputs leaves one (its marker, its files): what is checked is
+    # the command line's interruption, not how the report came to be.
+    write_report_dir(out, lambda work: (work / "index.html").write_text("<p>the previous report</p>\n"))
     before = _tree(out)
     assert ".aselin-report" in before
 
