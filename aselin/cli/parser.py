@@ -234,7 +234,7 @@ def _add_report(sub) -> None:
         help="instead of DESIGN: the reports of two design files and their comparison (--set applies to both)",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="report directory, replaced atomically")
-    _workers_flag(p, "the report's grids over hinges and gaps", default=0)
+    _workers_flag(p, "the report's parts (its sections)", default=0)
     p.set_defaults(run=commands.cmd_report, subparser=p)
 
 

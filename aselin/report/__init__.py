@@ -4,6 +4,9 @@ One module per section (:mod:`~aselin.report.literature`, :mod:`~aselin.report.a
 :mod:`~aselin.report.flutter`, :mod:`~aselin.report.freeplay`, :mod:`~aselin.report.failure`), each
 returning a frozen :class:`~aselin.report.page.ReportSection`; :mod:`~aselin.report.page` renders
 them; :class:`~aselin.report.settings.ReportSettings` holds every case, speed and duration.
+The sections are computed in seven parts, one after another in this process or side by side on
+local worker processes (``ReportSettings.workers``, ``aselin report --workers N``), with the
+same files to the byte either way.
 
 The directory is written atomically (:mod:`aselin.outputs`): everything goes to a temporary
 sibling that replaces the old report only once complete, so a failed or interrupted run leaves
@@ -13,6 +16,7 @@ the previous report as it was, and a directory aselin did not write is never rep
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -27,10 +31,11 @@ from aselin.report.failure import failure_section
 from aselin.report.flutter import damping_at_clearance, flutter_section
 from aselin.report.freeplay import freeplay_section
 from aselin.report.inputs import findings_section, inputs_section
-from aselin.report.literature import literature_section
+from aselin.report.literature import Case, literature_section
 from aselin.report.loops_flutter import loops_flutter_section
 from aselin.report.page import ReportSection, render_report_page
 from aselin.report.settings import ReportSettings
+from aselin.study.engine import map_in_order
 
 __all__ = ["ReportSettings", "check_reportable", "render_report", "write_report"]
 
@@ -48,36 +53,20 @@ def render_report(
     """Every section of the report of ``design`` into the directory ``work`` (figures,
     ``index.html``, ``summary.json``); returns the summary."""
     settings = ReportSettings() if settings is None else settings
-    literature, cases = literature_section(_seed_model(design), work, settings, progress)
-    flutter, flutter_cases = flutter_section(design, work, settings, progress)
-    flutter = dataclasses.replace(flutter, anchor="flutter")
+    parts = _computed_parts(design, work, settings, progress)
+    literature, cases = parts["literature"]
+    flutter, flutter_cases, actuators = parts["flutter"]
     cases += flutter_cases
     sections: list[ReportSection] = [inputs_section(design), literature]
     summary: dict[str, object] = {"design": design.name, "source": design.source, "aselin_version": __version__}
-    if design.ema is not None or design.sha is not None:
-        spring = next(c.result for c in cases if c.key == "ase_spring")
-        actuators = actuator_section(design, work, settings, progress, spring.flutter_frequency_hz)
+    if actuators is not None:
         sections.append(actuators)
         summary["actuators"] = dict(actuators.summary)
-    sections.append(flutter)
-    aerodynamics = aerodynamics_section(design, work, settings, progress)
-    sections.append(aerodynamics)
-    summary["aerodynamics"] = dict(aerodynamics.summary)
-    if design.control_surface is not None:
-        freeplay = dataclasses.replace(freeplay_section(design, work, settings, progress), anchor="freeplay")
-        sections.append(freeplay)
-        summary["freeplay"] = dict(freeplay.summary)
-    if design.failure is not None and design.ema is not None and design.envelope is not None:
-        failure = dataclasses.replace(failure_section(design, work, settings, progress), anchor="failure")
-        sections.append(failure)
-        summary["failure"] = dict(failure.summary)
-    if design.ema is not None and design.ema.targets is not None and design.envelope is not None and design.gust:
-        loops = loops_flutter_section(design, work, settings, progress)
-        sections.append(loops)
-        summary["loops_flutter"] = dict(loops.summary)
-    benchmarks = benchmarks_section(design, work, settings, progress)
-    sections.append(benchmarks)
-    summary["benchmarks"] = dict(benchmarks.summary)
+    sections.append(dataclasses.replace(flutter, anchor="flutter"))
+    for name in ("aerodynamics", "freeplay", "failure", "loops_flutter", "benchmarks"):
+        if name in parts:
+            sections.append(dataclasses.replace(parts[name], anchor=name))
+            summary[name] = dict(parts[name].summary)
     summary["cases"] = {case.key: case.to_json() for case in cases}
     summary["damping_at_clearance"] = {  # the flutter mode's, by hinge
         case.key: damping_at_clearance(case.result, design) for case in cases if case.key.startswith("ase_")
@@ -93,6 +82,78 @@ def render_report(
     page = render_report_page(design.name, str(design.source or design.name), sections)
     (work / "index.html").write_text(page, encoding="utf-8")
     return summary
+
+
+# The report's parts: each computes its sections into the work directory and returns them.
+def _literature(
+    design: Design, work: Path, settings: ReportSettings, progress: Callable[[str], None]
+) -> tuple[ReportSection, list[Case]]:
+    return literature_section(_seed_model(design), work, settings, progress)
+
+
+def _flutter_and_actuators(
+    design: Design, work: Path, settings: ReportSettings, progress: Callable[[str], None]
+) -> tuple[ReportSection, list[Case], ReportSection | None]:
+    """The design's sweeps, and the actuators' section, which marks the spring hinge's flutter frequency."""
+    flutter, cases = flutter_section(design, work, settings, progress)
+    if design.ema is None and design.sha is None:
+        return flutter, cases, None
+    spring = next(c.result for c in cases if c.key == "ase_spring")
+    return flutter, cases, actuator_section(design, work, settings, progress, spring.flutter_frequency_hz)
+
+
+_PARTS: dict[str, Callable[..., object]] = {
+    "literature": _literature,
+    "flutter": _flutter_and_actuators,
+    "aerodynamics": aerodynamics_section,
+    "freeplay": freeplay_section,
+    "failure": failure_section,
+    "loops_flutter": loops_flutter_section,
+    "benchmarks": benchmarks_section,
+}
+# On worker processes the longest parts go first, so that the last ones to start are short. The
+# baseline's in make report, in process on 2 cores [s]: loops_flutter 72, freeplay 66, flutter (with
+# the actuators) 25, benchmarks 20, literature 8, aerodynamics 7, failure 6 (203 in all).
+_LONGEST_FIRST = ("loops_flutter", "freeplay", "flutter", "benchmarks", "literature", "aerodynamics", "failure")
+
+
+def _part_names(design: Design) -> list[str]:
+    """The parts the design has, in the page's order."""
+    names = ["literature", "flutter", "aerodynamics"]
+    if design.control_surface is not None:
+        names.append("freeplay")
+    if design.failure is not None and design.ema is not None and design.envelope is not None:
+        names.append("failure")
+    if design.ema is not None and design.ema.targets is not None and design.envelope is not None and design.gust:
+        names.append("loops_flutter")
+    return [*names, "benchmarks"]
+
+
+def _run_part(design: Design, work: Path, settings: ReportSettings, progress: Callable[[str], None], name: str):
+    return _PARTS[name](design, work, settings, progress)
+
+
+def _computed_parts(
+    design: Design, work: Path, settings: ReportSettings, progress: Callable[[str], None]
+) -> dict[str, object]:
+    """Every part of the report, by name: one after another in this process (``settings.workers``
+    0), or side by side on a local cluster (:func:`aselin.study.engine.map_in_order`), where each
+    worker writes its figures into ``work`` and its parts' own grids run in that worker."""
+    names = _part_names(design)
+    if settings.workers == 0:
+        run = functools.partial(_run_part, design, work, settings, progress)
+        return dict(zip(names, map_in_order(run, names), strict=True))
+    order = sorted(names, key=_LONGEST_FIRST.index)
+    shown = "one per core" if settings.workers is None else settings.workers
+    progress(f"  {len(order)} parts on local worker processes ({shown}): {', '.join(order)}")
+    run = functools.partial(_run_part, design, work, dataclasses.replace(settings, workers=0), _silent)
+    finished: list[str] = []
+
+    def done(index: int) -> None:
+        finished.append(order[index])
+        progress(f"  done: {order[index]} ({len(finished)} of {len(order)})")
+
+    return dict(zip(order, map_in_order(run, order, workers=settings.workers, done=done), strict=True))
 
 
 def _seed_model(design: Design) -> Design:

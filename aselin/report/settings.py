@@ -78,8 +78,9 @@ class ReportSettings:
     # command line), and the LCO amplitude limit of the freeplay allowance [deg]
     tradeoff_points: int = 9
     allowance_limit_deg: float = 0.5
-    # The grids over hinges run through aselin.study.engine: 0 in this process, N local Dask
-    # worker processes (None: one per core). The results are the same either way.
+    # The report's parts (aselin.report.render_report) and a section's grids over hinges and gaps
+    # run through aselin.study.engine.map_in_order: 0 in this process, N local Dask worker
+    # processes (None: one per core). Every file is the same either way, to the byte.
     workers: int | None = 0
 
     def speed_color(self, fraction: float) -> str:

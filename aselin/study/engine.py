@@ -207,12 +207,25 @@ def run_cases(
             yield row
 
 
-def map_in_order(function: Callable, items: list, *, workers: int | None = 0) -> list:
+def map_in_order(
+    function: Callable, items: list, *, workers: int | None = 0, done: Callable[[int], None] = lambda _index: None
+) -> list:
     """``[function(item) for item in items]``, in order: in this process (``workers=0``) or on a
-    local Dask cluster of ``workers`` processes (None: one per core). The report's own grids run
-    through it; a deterministic ``function`` gives the same results either way, to the last bit."""
+    local Dask cluster of ``workers`` processes (None: one per core), the items submitted in
+    their order; ``done(index)`` as each completes. The report's sections and grids run through
+    it; a deterministic ``function`` gives the same results either way, to the last bit."""
     if workers == 0 or len(items) < 2:
-        return [function(item) for item in items]
+        results = []
+        for index, item in enumerate(items):
+            results.append(function(item))
+            done(index)
+        return results
+    from distributed import as_completed
+
     with _client(min(workers or os.cpu_count() or 1, len(items)), None) as client:
         futures = [client.submit(function, item, pure=False) for item in items]
+        index = {future.key: i for i, future in enumerate(futures)}
+        for future in as_completed(futures):
+            future.result()  # a task's exception, raised here as it completes
+            done(index[future.key])
         return client.gather(futures)

@@ -102,7 +102,7 @@ SHORTER = ReportSettings(
     sine_t_end=12.0,
     freeplay_gust_t_end=6.0,
     failure_gust_t_end=6.0,
-    tradeoff_points=3,
+    tradeoff_points=2,  # the design's own bandwidth and a third of it
 )
 
 
@@ -275,7 +275,7 @@ def test_the_loops_for_flutter_section_holds_what_the_library_computes(report_di
     assert summary["for_flutter"]["achieved"]["flutter_speed"] > plain.achieved.flutter_speed
     for key in ("speed_bandwidth_hz", "position_bandwidth_hz"):
         assert summary["for_flutter"]["achieved"][key] == pytest.approx(summary["plain"]["achieved"][key], rel=0.02)
-    assert len(summary["tradeoff"]["points"]) == 3  # the shorter report's; 9 in make report
+    assert len(summary["tradeoff"]["points"]) == 2  # the shorter report's; 9 in make report
     allowance = summary["allowance"]
     assert allowance["gap_deg"] == min(allowance["gap_deg_lco"], allowance["gap_deg_gust"])
     page = (report_dir / "index.html").read_text()

@@ -1,10 +1,11 @@
-"""Reports as files: reproducible and atomic when they fail (binary design), and compared
-(literature design against a stiffer hinge)."""
+"""Reports as files: compared (the literature design against a stiffer hinge), reproducible (the
+memoised benchmarks; the parts on worker processes), atomic when they fail."""
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import re
 import shutil
 
 import pytest
@@ -20,32 +21,32 @@ LIGHT = ReportSettings(validation_t_end=8.0, onset_scan=4, onset_t_end=8.0, free
 
 
 @pytest.fixture(scope="module")
-def binary_report(tmp_path_factory, binary):
-    return write_report(binary, tmp_path_factory.mktemp("binary") / "binary", settings=LIGHT)
-
-
-@pytest.fixture(scope="module")
 def comparison(tmp_path_factory, literature):
     """Seed Table 2.2's medium control stiffness (the literature design) against the high one."""
     stiff = literature.with_values({"control_surface.stiffness_per_span": 1e5})
     return write_comparison(literature, stiff, tmp_path_factory.mktemp("compare") / "cmp", settings=LIGHT)
 
 
-def test_report_is_reproducible(binary_report, comparison, binary, tmp_path):
-    """The binary design's report rendered again in another process state (after the comparison,
-    its benchmarks memoised): the same summary.json and byte-identical SVGs (no date, fixed ids)."""
-    again = write_report(binary, tmp_path / "again", settings=LIGHT)
-    assert (again / "summary.json").read_text() == (binary_report / "summary.json").read_text()
-    svgs = sorted(binary_report.glob("*.svg"))
-    assert svgs
-    for svg in svgs:
-        assert (again / svg.name).read_bytes() == svg.read_bytes(), svg.name
+def test_the_benchmarks_memoised_in_a_process_are_the_same_files(comparison):
+    """The comparison renders A's report, then B's with the benchmark sections (the same for every
+    design) memoised: their figures and their summary the same to the byte (no date, fixed ids)."""
+    a, b = comparison / "A_literature", comparison / "B_literature"
+    figures = sorted(p.name for p in a.glob("fig_benchmark_*"))
+    assert len(figures) >= 6  # PNG and SVG of Hodges & Pierce, Conner et al., Conner's cycles
+    for name in figures:
+        assert (b / name).read_bytes() == (a / name).read_bytes(), name
+    summaries = [json.loads((d / "summary.json").read_text())["benchmarks"] for d in (a, b)]
+    assert summaries[0] == summaries[1]
 
 
-def test_failed_report_leaves_the_previous_one(binary_report, binary, tmp_path, monkeypatch):
+def test_failed_report_leaves_the_previous_one(comparison, binary, tmp_path, monkeypatch):
     out = tmp_path / "rep"
-    shutil.copytree(binary_report, out)
-    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    shutil.copytree(comparison, out)  # an earlier aselin report, with its marker
+
+    def tree() -> dict[str, bytes]:
+        return {str(p.relative_to(out)): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
+
+    before = tree()
 
     def broken(*_args, **_kwargs):
         raise RuntimeError("plotting failed")
@@ -53,7 +54,7 @@ def test_failed_report_leaves_the_previous_one(binary_report, binary, tmp_path, 
     monkeypatch.setattr("aselin.report.literature.plot_vf_vg", broken)
     with pytest.raises(RuntimeError, match="plotting failed"):
         write_report(binary, out, settings=LIGHT)
-    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert tree() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]  # no temporary left behind
 
 
@@ -88,3 +89,29 @@ def test_compare_folders_are_never_the_reports_own_names(binary):
     assert _folders(named(".."), named("b")) == ("A_..", "B_b")
     assert _folders(named("index.html"), named("b")) == ("A_index.html", "B_b")
     assert _folders(named("a"), named("b")) == ("a", "b")
+
+
+def test_a_report_on_two_worker_processes_is_the_in_process_one_to_the_byte(binary, tmp_path, monkeypatch):
+    """The binary design's report rendered twice, in this process and (issue 17: aselin report
+    --workers 2) its parts on a local cluster of 2 worker processes, each writing its figures:
+    every file the same to the byte (summary.json, index.html, the PNGs, the SVGs: no date, fixed
+    ids). The benchmarks are left out of both: the same sections for every design, memoised in a
+    process (checked above) but about 20 s in each fresh worker; make report's baseline has them,
+    and was checked so."""
+    import aselin.report
+
+    parts = aselin.report._part_names
+    monkeypatch.setattr(aselin.report, "_part_names", lambda design: [p for p in parts(design) if p != "benchmarks"])
+    serial = write_report(binary, tmp_path / "serial", settings=LIGHT)
+    steps = []
+    on_two = write_report(
+        binary, tmp_path / "two", progress=steps.append, settings=dataclasses.replace(LIGHT, workers=2)
+    )
+    files = sorted(p.name for p in serial.iterdir())
+    assert sorted(p.name for p in on_two.iterdir()) == files and len(files) > 15
+    for name in files:
+        assert (on_two / name).read_bytes() == (serial / name).read_bytes(), name
+    assert steps[1] == "  3 parts on local worker processes (2): flutter, literature, aerodynamics"
+    done = [re.fullmatch(r"  done: (\w+) \((\d) of 3\)", step).groups() for step in steps[2:]]
+    assert sorted(name for name, _ in done) == ["aerodynamics", "flutter", "literature"]  # as they complete
+    assert [count for _, count in done] == ["1", "2", "3"]
