@@ -27,9 +27,20 @@ from aselin.errors import InputError
 from aselin.study.cases import Case, case_id
 from aselin.study.quantities import evaluate
 
-__all__ = ["MAX_WORKERS", "CaseRun", "Progress", "Task", "map_in_order", "one_line", "run_case", "run_cases"]
+__all__ = [
+    "MAX_WORKERS",
+    "WORKER_LOST",
+    "CaseRun",
+    "Progress",
+    "Task",
+    "map_in_order",
+    "one_line",
+    "run_case",
+    "run_cases",
+]
 
 MAX_WORKERS = 256  # worker processes of a local cluster
+WORKER_LOST = "worker lost, run again on resume"  # a row's status when a case's worker died past the retry
 
 
 @dataclass(frozen=True)
@@ -166,7 +177,7 @@ def _on_dask(
             t = futures[future]
             nan = dict.fromkeys(quantities, float("nan"))
             yield CaseRun(
-                t.index, t.case_id, t.case.values, nan, f"analysis failed: {type(err).__name__}: {one_line(err)}", 0.0
+                t.index, t.case_id, t.case.values, nan, f"{WORKER_LOST}: {type(err).__name__}: {one_line(err)}", 0.0
             )
 
 

@@ -7,9 +7,13 @@ and ``elapsed_s``. What the study is (design, hinge, grids, random keys,
 seed, quantities, aselin's version, the clearance speed) is kept with it: the CSV's first line,
 ``# aselin study {json}``, and the Parquet file's schema metadata (key ``aselin_study``).
 
-A CSV grows by whole lines, flushed as each case completes; a Parquet file is rewritten through
-a temporary sibling and a rename at each case. Either way a killed study leaves every completed
-case in the file. A file aselin did not write, or that holds another study, is never touched.
+A CSV grows by whole lines, flushed as each case completes. A Parquet file cannot grow so: each
+case's row is appended to its journal ``.NAME.journal`` (JSON lines, flushed), and the file is
+rewritten through a temporary sibling and a rename from time to time (at most a twentieth of the
+study's time; every 2 s at most often) and at the end, when the journal goes; reading the table
+or resuming the study takes the journal's rows too. Either way a killed study leaves every
+completed case. A case whose worker was lost past Dask's retry is run again on resume. A file
+aselin did not write, or that holds another study, is never touched.
 """
 
 from __future__ import annotations
@@ -18,19 +22,22 @@ import csv
 import io
 import json
 import math
+import time
 from dataclasses import dataclass, field
 from glob import escape as glob_escape
 from pathlib import Path
 
 from aselin.errors import InputError
 from aselin.outputs import check_file_target, replace_file
-from aselin.study.engine import CaseRun, one_line
+from aselin.study.engine import WORKER_LOST, CaseRun, one_line
 
 __all__ = ["SUFFIXES", "StudyTable", "open_table", "read_table"]
 
 SUFFIXES = (".csv", ".parquet")
 _CSV_MARK = "# aselin study "
 _PARQUET_KEY = b"aselin_study"
+PARQUET_EVERY_S = 2.0  # [s] the Parquet file rewritten at most this often ...
+PARQUET_SHARE = 20.0  # ... and at most once in this many times the time its last rewrite took
 
 
 def _columns(meta: dict) -> list[str]:
@@ -65,7 +72,7 @@ def _records(path: Path, meta: dict) -> list[dict]:
     if path.suffix == ".parquet":
         import pyarrow.parquet as pq
 
-        return pq.read_table(path).to_pylist()
+        return pq.read_table(path).to_pylist() + _journal_rows(path)
     text = path.read_text(encoding="utf-8")
     body = text.split("\n", 1)[1] if "\n" in text else ""
     if body and not body.endswith("\n"):  # the line a killed study was writing
@@ -101,10 +108,25 @@ def read_table(path: Path | str) -> tuple[dict, list[dict]]:
             raise InputError(
                 "FILE", f"{path}: row {number} cannot be read ({one_line(err)}): fix or remove it"
             ) from None
-        if row["case_id"] not in seen:  # a case written twice (two runs into one file): once
-            seen.add(row["case_id"])
-            rows.append(row)
+        if row["case_id"] in seen:  # a case run again (its worker was lost): the last run's row
+            rows = [r for r in rows if r["case_id"] != row["case_id"]]
+        seen.add(row["case_id"])
+        rows.append(row)
     return meta, rows
+
+
+def _journal(path: Path) -> Path:
+    return path.parent / f".{path.name}.journal"
+
+
+def _journal_rows(path: Path) -> list[dict]:
+    """The rows a Parquet table's journal holds beyond the file (none when there is no journal);
+    a last line a killed study was writing is dropped."""
+    try:
+        text = _journal(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        return []
+    return [json.loads(line) for line in text.split("\n")[:-1]]
 
 
 @dataclass
@@ -117,13 +139,21 @@ class StudyTable:
     rows: list[dict] = field(default_factory=list)
     lock: object = None
 
+    written: float = 0.0  # time.perf_counter() when the Parquet file was last rewritten
+    cost: float = 0.0  # [s] that rewrite took
+
+    def __post_init__(self) -> None:
+        self._where = {r["case_id"]: i for i, r in enumerate(self.rows)}  # each case's row
+
     @property
     def done(self) -> frozenset[str]:
-        return frozenset(r["case_id"] for r in self.rows)
+        """The cases not to run again: all but those whose worker was lost."""
+        return frozenset(r["case_id"] for r in self.rows if not r["status"].startswith(WORKER_LOST))
 
     def close(self) -> None:
-        """Create the file of a study that computed nothing new, and let another study have it."""
-        if not self.path.exists():
+        """Write what the file lacks (a study that computed nothing new; a Parquet file's journal),
+        and let another study have it."""
+        if not self.path.exists() or _journal(self.path).exists():
             self._write_all()
         if self.lock is not None:
             self.lock.close()  # the lock goes with its descriptor
@@ -147,12 +177,21 @@ class StudyTable:
             "status": run.status,
             "elapsed_s": run.elapsed_s,
         }
-        self.rows.append(row)
+        if run.case_id in self._where:  # run again (its worker was lost): the new row replaces it
+            self.rows[self._where[run.case_id]] = row
+        else:
+            self._where[run.case_id] = len(self.rows)
+            self.rows.append(row)
         if self.path.suffix == ".csv" and self.path.exists():
             with self.path.open("a", encoding="utf-8", newline="") as stream:
                 stream.write(_csv_line(row, self.meta))
-        else:
+        elif self.path.suffix == ".csv" or not self.path.exists():
             self._write_all()
+        else:
+            with _journal(self.path).open("a", encoding="utf-8") as stream:
+                stream.write(json.dumps(row) + "\n")
+            if time.perf_counter() - self.written >= max(PARQUET_EVERY_S, PARQUET_SHARE * self.cost):
+                self._write_all()
 
     def _write_parquet(self) -> None:
         import pyarrow as pa
@@ -164,8 +203,12 @@ class StudyTable:
             [pa.field(c, types.get(c, pa.float64())) for c in columns],
             metadata={_PARQUET_KEY: json.dumps(self.meta, sort_keys=True).encode()},
         )
+        start = time.perf_counter()
         table = pa.Table.from_pylist([{c: r[c] for c in columns} for r in self.rows], schema=schema)
         replace_file(self.path, lambda temporary: pq.write_table(table, temporary), key="--out")
+        _journal(self.path).unlink(missing_ok=True)  # its rows are in the file now
+        self.written = time.perf_counter()
+        self.cost = self.written - start
 
 
 def _csv_header(meta: dict) -> str:

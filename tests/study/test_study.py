@@ -383,3 +383,63 @@ def test_the_reports_grids_give_the_same_results_on_a_local_cluster(baseline):
     assert mapped == [list(gaps)]
     assert parallel == serial and [o.gap_deg for o in parallel] == list(gaps)
     assert map_in_order(abs, [-1, 2, -3], workers=0) == [1, 2, 3]
+
+
+def test_a_parquet_study_stopped_half_way_keeps_its_cases_in_the_journal_and_resumes(binary, tmp_path, monkeypatch):
+    """The Parquet file is rewritten only from time to time (here: never after its first row);
+    every completed case is in the journal beside it, read with the file, and the rerun adds the
+    rest, each case once, and leaves no journal."""
+    import aselin.study.table
+
+    monkeypatch.setattr(aselin.study.table, "PARQUET_EVERY_S", 1e9)
+    out = tmp_path / "s.parquet"
+    study = {"grids": (parse_grid(binary, "wing.GJ=1.5e6:2.5e6:8"),), "workers": 0}
+
+    def stop_at_the_sixth(p):  # Ctrl-C as the sixth case completes, before its row is kept
+        if p.done == 6:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_study(binary, out, progress=stop_at_the_sixth, **study)
+    import pyarrow.parquet as pq
+
+    assert pq.read_table(out).num_rows == 1  # the first row: the file exists from its first case
+    journal = tmp_path / ".s.parquet.journal"
+    assert len(journal.read_text().splitlines()) == 4
+    assert [r["case"] for r in _rows(out)] == [0, 1, 2, 3, 4]
+    with journal.open("a") as stream:
+        stream.write('{"case": 5, "case_id": "half-wri')  # the line a killed study was writing
+    summary = run_study(binary, out, **study)
+    assert summary.computed == 3 and not journal.exists()
+    rows = _rows(out)
+    assert [r["case"] for r in rows] == list(range(8)) and len({r["case_id"] for r in rows}) == 8
+    for row in rows:
+        assert row["flutter_speed"] == flutter_sweep(binary.with_values({"wing.GJ": row["wing.GJ"]})).flutter_speed
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_a_case_whose_worker_was_lost_is_run_again_on_resume(binary, tmp_path, monkeypatch, suffix):
+    """A row Dask gave up on (its worker died past the retry) says so, and the rerun computes that
+    case again: its new row replaces the old, every case once."""
+    from aselin.study import engine
+
+    out = tmp_path / f"s{suffix}"
+    study = {"grids": (parse_grid(binary, "wing.GJ=1.5e6:2.5e6:4"),), "workers": 0}
+    run = engine.run_case
+
+    def losing_case_2(design, task, quantities, actuator):
+        row = run(design, task, quantities, actuator)
+        if task.index != 2:
+            return row
+        status = f"{engine.WORKER_LOST}: KilledWorker: attempted to run task 3 times"
+        return engine.CaseRun(row.index, row.case_id, row.values, {"flutter_speed": math.nan}, status, 0.0)
+
+    monkeypatch.setattr(engine, "run_case", losing_case_2)
+    assert run_study(binary, out, **study).failed == 1
+    assert _rows(out)[2]["status"].startswith("worker lost, run again on resume: KilledWorker")
+    monkeypatch.setattr(engine, "run_case", run)
+    summary = run_study(binary, out, **study)
+    assert summary.computed == 1 and summary.failed == 0
+    rows = _rows(out)
+    assert [r["case"] for r in rows] == [0, 1, 2, 3] and [r["status"] for r in rows] == ["ok"] * 4
+    assert rows[2]["flutter_speed"] == flutter_sweep(binary.with_values({"wing.GJ": rows[2]["wing.GJ"]})).flutter_speed
