@@ -2,8 +2,10 @@
 
 One grid key: the quantity against it. Two grid keys: a filled contour (carpet) over both. A
 random study: the histogram and the empirical CDF of each quantity over its ok cases (pooled
-over any grid points), the 1.15 V_D clearance marked on every speed. Failed cases and cases
-without the quantity (no flutter, no cycle) are counted in the title, never drawn as values.
+over any grid points; a case without the quantity, no flutter or no cycle, is one the CDF never
+reaches), the 1.15 V_D clearance marked on every speed. Failed cases and cases without the
+quantity are counted in the title, never drawn as values; the CDF, like the summary's
+probabilities, is over the ok cases.
 """
 
 from __future__ import annotations
@@ -118,18 +120,19 @@ def _carpet(meta: dict, rows: list[dict], quantity: str) -> Figure:
 def _distribution(meta: dict, rows: list[dict], quantity: str) -> Figure:
     y = _values(rows, quantity)
     ok = np.sort(y[np.isfinite(y)])
+    cases = sum(r["status"] == "ok" for r in rows)  # as the summary's probabilities: failed cases apart
     fig, (hist, cdf) = plt.subplots(1, 2, figsize=(10, 4.2), layout="constrained")
     label = _label(quantity, meta["units"][quantity])
     if not ok.size:
         _nothing(hist, quantity)
         _nothing(cdf, quantity)
     else:
-        hist.hist(ok, bins=min(30, max(5, ok.size // 5)), color="tab:blue", alpha=0.8)
-        cdf.step(ok, np.arange(1, ok.size + 1) / y.size, where="post", color="tab:blue", label="empirical CDF")
+        hist.hist(ok, bins=min(30, max(5, ok.size // 5)), color="tab:blue", alpha=0.8, edgecolor="white")
+        cdf.step(ok, np.arange(1, ok.size + 1) / cases, where="post", color="tab:blue", label="empirical CDF")
     hist.set_xlabel(label)
     hist.set_ylabel("cases")
     cdf.set_xlabel(label)
-    cdf.set_ylabel(f"fraction of the {y.size} cases at or below [-]")
+    cdf.set_ylabel(f"fraction of the {cases} ok cases at or below [-]")
     cdf.set_ylim(0, 1)
     for ax in (hist, cdf):
         ax.grid(True, alpha=0.3)

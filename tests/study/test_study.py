@@ -271,6 +271,12 @@ def test_the_probability_of_flutter_or_an_lco_above_the_limit_is_the_hand_count(
     x, y = cdf.lines[0].get_data()
     amplitudes = sorted(r["lco_max_amplitude_deg"] for r in table if not math.isnan(r["lco_max_amplitude_deg"]))
     assert list(x) == amplitudes and y[-1] == pytest.approx(len(amplitudes) / 12)
+    # a failed case is left out of the CDF's cases, as out of the summary's probabilities
+    failed = [{**table[0], "status": "analysis failed: ...", "lco_max_amplitude_deg": math.nan}, *table[1:]]
+    cdf = dict(study_figures(meta, failed))["fig_study_distribution_lco_max_amplitude_deg.png"].axes[1]
+    left = sorted(r["lco_max_amplitude_deg"] for r in table[1:] if not math.isnan(r["lco_max_amplitude_deg"]))
+    assert list(cdf.lines[0].get_xdata()) == left and cdf.lines[0].get_ydata()[-1] == pytest.approx(len(left) / 11)
+    assert cdf.get_ylabel() == "fraction of the 11 ok cases at or below [-]"
 
 
 # --- what the adversarial review found -------------------------------------------------------
