@@ -33,6 +33,7 @@ references this project holds, so the number is quoted, not checked).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -212,10 +213,17 @@ def freeplay_allowance(
         raise DesignError("envelope", f"missing, expected a table: the criteria run up to V_D and {CLEARANCE_LABEL}")
     if design.gust is None:
         raise DesignError("gust", "missing, expected a table: criterion (b) is that of the design gust")
-    gap_lco, method, where = _lco_gap(design, kind, float(amplitude_limit_deg))
+    return _allowance(design, kind, float(amplitude_limit_deg))
+
+
+# Computed once in a process for a design, a hinge and a limit (the report's section and the
+# allowance command ask for the same one; the result is frozen).
+@functools.lru_cache(maxsize=8)
+def _allowance(design: Design, kind: str, amplitude_limit_deg: float) -> FreeplayAllowance:
+    gap_lco, method, where = _lco_gap(design, kind, amplitude_limit_deg)
     gap_gust, checks = _gust_gap(design, kind, gap_lco if gap_lco is not None else 2.0)
     simulated = (None, None) if gap_lco is None else simulated_peak(design, kind, gap_lco, where)
-    return FreeplayAllowance(gap_lco, gap_gust, method, kind, float(amplitude_limit_deg), where, checks, *simulated)
+    return FreeplayAllowance(gap_lco, gap_gust, method, kind, amplitude_limit_deg, where, checks, *simulated)
 
 
 def simulated_peak(

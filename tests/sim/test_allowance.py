@@ -23,6 +23,10 @@ from aselin.sim.allowance import (
 
 from ..conftest import DESIGNS
 
+# On the worker of the baseline report's fixture (tests/report/test_report.py), which computes
+# the allowance of the baseline's EMA (memoised in a process): one computation for both.
+pytestmark = pytest.mark.xdist_group("baseline_report")
+
 
 @pytest.fixture(scope="module")
 def ema(baseline):
