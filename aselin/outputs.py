@@ -36,6 +36,7 @@ __all__ = [
     "catch_interrupts",
     "check_csv_target",
     "check_file_target",
+    "check_interrupts",
     "check_report_dir",
     "replace_file",
     "write_csv",
@@ -53,7 +54,7 @@ _INTERRUPTS: list[int] = []  # the SIGINTs received since catch_interrupts()
 def catch_interrupts() -> None:
     """Make Ctrl-C raise ``KeyboardInterrupt`` as Python's own handler does, and remember it: an
     interrupt that some library catches and drops still stops the run before any output of this
-    module is put in place (:func:`_check_interrupts`)."""
+    module is put in place (:func:`check_interrupts`)."""
 
     def interrupted(number: int, _frame: object) -> None:
         _INTERRUPTS.append(number)
@@ -62,7 +63,7 @@ def catch_interrupts() -> None:
     signal.signal(signal.SIGINT, interrupted)
 
 
-def _check_interrupts() -> None:
+def check_interrupts() -> None:
     """Raise ``KeyboardInterrupt`` if Ctrl-C was pressed since :func:`catch_interrupts`."""
     if _INTERRUPTS:
         raise KeyboardInterrupt
@@ -180,7 +181,7 @@ def write_report_dir(
             raise InputError(key, f"cannot write in {folder.parent} ({err.strerror or err})") from None
         (work / REPORT_MARKER).write_text(f"{_WRITING}{os.getpid()}\n", encoding="utf-8")
         fill(work)
-        _check_interrupts()
+        check_interrupts()
         (work / REPORT_MARKER).write_text(_MARKER_TEXT, encoding="utf-8")
         os.chmod(work, 0o755)
         _replace_dir(work, folder)
@@ -260,7 +261,7 @@ def replace_file(target: Path, write: Callable[[Path], None], *, key: str) -> Pa
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(temporary, 0o666 & ~umask)  # as a file opened for writing would be, not mkstemp's 0600
-        _check_interrupts()
+        check_interrupts()
         os.replace(temporary, target)
     except BaseException as err:
         with contextlib.suppress(OSError):

@@ -158,6 +158,19 @@ def test_a_ctrl_c_that_a_library_swallowed_still_stops_the_report_and_the_csv(tm
         with pytest.raises(KeyboardInterrupt):
             write_csv(tmp_path / "h.csv", CSV)
         assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
+        # ... and one held over an IPOPT solve (aselin.analysis.loops) is remembered as well
+        from aselin.analysis.loops import _interrupt_afterwards
+
+        def held() -> None:
+            with _interrupt_afterwards():
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(0.2)
+
+        monkeypatch.setattr("aselin.outputs._INTERRUPTS", [])
+        with pytest.raises(KeyboardInterrupt):
+            held()
+        with pytest.raises(KeyboardInterrupt):
+            write_csv(tmp_path / "h.csv", CSV)
     finally:
         signal.signal(signal.SIGINT, previous)
 

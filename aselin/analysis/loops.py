@@ -412,8 +412,9 @@ def _flutter_solver(problem: LoopProblem, bench: _Bench, objective: str) -> _Sol
 
 @contextlib.contextmanager
 def _interrupt_afterwards():
-    """Ctrl-C during an IPOPT solve: let the solve finish, then raise KeyboardInterrupt. (CasADi
-    would catch it, stop the solve and report a failure, which reads as an infeasible target.)"""
+    """Ctrl-C during an IPOPT solve: let the solve finish, then deliver it to the handler that was
+    there before (Python's raises KeyboardInterrupt; the console script's also remembers it). CasADi
+    would catch it, stop the solve and report a failure, which reads as an infeasible target."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -424,6 +425,8 @@ def _interrupt_afterwards():
     finally:
         signal.signal(signal.SIGINT, previous)
     if caught:
+        if callable(previous):
+            previous(signal.SIGINT, None)
         raise KeyboardInterrupt
 
 

@@ -78,9 +78,10 @@ class ReportSettings:
     # command line), and the LCO amplitude limit of the freeplay allowance [deg]
     tradeoff_points: int = 9
     allowance_limit_deg: float = 0.5
-    # The report's parts (aselin.report.render_report) and a section's grids over hinges and gaps
-    # run through aselin.study.engine.map_in_order: 0 in this process, N local Dask worker
-    # processes (None: one per core). Every file is the same either way, to the byte.
+    # The report's parts (aselin.report.render_report) run through aselin.study.engine.map_in_order:
+    # 0 in this process, N local Dask worker processes (None: one per core, at most one a part),
+    # every file the same either way, to the byte. A part's own grids (the freeplay section's
+    # hinges and gaps) then run in its worker; they take this too when a section is called alone.
     workers: int | None = 0
 
     def speed_color(self, fraction: float) -> str:

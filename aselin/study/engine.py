@@ -160,7 +160,8 @@ def _workers_ignore_ctrl_c() -> Iterator[None]:
 def _on_dask(
     client, tasks: list[Task], design: Design, quantities: tuple[str, ...], actuator: str | None
 ) -> Iterator[CaseRun]:
-    from distributed import as_completed
+    from distributed import KilledWorker, as_completed
+    from distributed.comm.core import CommClosedError
 
     try:
         shared = client.scatter(design, broadcast=True, timeout=30)
@@ -173,12 +174,13 @@ def _on_dask(
     for future in as_completed(futures):
         try:
             yield future.result()
-        except Exception as err:  # run_case keeps its own errors: this is the worker lost, past the retry
+        except Exception as err:  # run_case keeps its own errors: Dask's, past the retry
             t = futures[future]
             nan = dict.fromkeys(quantities, float("nan"))
-            yield CaseRun(
-                t.index, t.case_id, t.case.values, nan, f"{WORKER_LOST}: {type(err).__name__}: {one_line(err)}", 0.0
-            )
+            # a lost worker is run again on resume; any other (a case that cannot be sent) is its error
+            lost = isinstance(err, KilledWorker | CommClosedError)
+            said = f"{WORKER_LOST if lost else 'analysis failed'}: {type(err).__name__}: {one_line(err)}"
+            yield CaseRun(t.index, t.case_id, t.case.values, nan, said, 0.0)
 
 
 def run_cases(

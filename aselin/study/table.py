@@ -8,12 +8,13 @@ seed, quantities, aselin's version, the clearance speed) is kept with it: the CS
 ``# aselin study {json}``, and the Parquet file's schema metadata (key ``aselin_study``).
 
 A CSV grows by whole lines, flushed as each case completes. A Parquet file cannot grow so: each
-case's row is appended to its journal ``.NAME.journal`` (JSON lines, flushed), and the file is
-rewritten through a temporary sibling and a rename from time to time (at most a twentieth of the
-study's time; every 2 s at most often) and at the end, when the journal goes; reading the table
-or resuming the study takes the journal's rows too. Either way a killed study leaves every
-completed case. A case whose worker was lost past Dask's retry is run again on resume. A file
-aselin did not write, or that holds another study, is never touched.
+case's row is appended to its journal ``.NAME.journal`` (the study's line, then JSON lines,
+flushed), and the file is rewritten through a temporary sibling and a rename from time to time
+(at most a twentieth of the study's time; every 2 s at most often) and at the end, when the
+journal goes; reading the table or resuming the study takes the journal's rows too (a journal of
+another study is refused). Either way a killed study leaves every completed case. A case whose
+worker was lost past Dask's retry is run again on resume, its row replaced (a CSV is rewritten
+whole at the end). A file aselin did not write, or that holds another study, is never touched.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from glob import escape as glob_escape
 from pathlib import Path
 
 from aselin.errors import InputError
-from aselin.outputs import check_file_target, replace_file
+from aselin.outputs import check_file_target, check_interrupts, replace_file
 from aselin.study.engine import WORKER_LOST, CaseRun, one_line
 
 __all__ = ["SUFFIXES", "StudyTable", "open_table", "read_table"]
@@ -72,7 +73,7 @@ def _records(path: Path, meta: dict) -> list[dict]:
     if path.suffix == ".parquet":
         import pyarrow.parquet as pq
 
-        return pq.read_table(path).to_pylist() + _journal_rows(path)
+        return pq.read_table(path).to_pylist() + _journal_rows(path, meta)
     text = path.read_text(encoding="utf-8")
     body = text.split("\n", 1)[1] if "\n" in text else ""
     if body and not body.endswith("\n"):  # the line a killed study was writing
@@ -90,7 +91,8 @@ def read_table(path: Path | str) -> tuple[dict, list[dict]]:
     meta = _read_meta(path) if path.is_file() else None
     if meta is None:
         raise InputError("FILE", f"got {path}, which is not an aselin study table (.csv or .parquet)")
-    rows, seen = [], set()
+    rows: list[dict] = []
+    where: dict[str, int] = {}
     try:
         records = _records(path, meta)
     except Exception as err:  # a table edited by hand, or cut short: said, never a traceback
@@ -108,10 +110,11 @@ def read_table(path: Path | str) -> tuple[dict, list[dict]]:
             raise InputError(
                 "FILE", f"{path}: row {number} cannot be read ({one_line(err)}): fix or remove it"
             ) from None
-        if row["case_id"] in seen:  # a case run again (its worker was lost): the last run's row
-            rows = [r for r in rows if r["case_id"] != row["case_id"]]
-        seen.add(row["case_id"])
-        rows.append(row)
+        if row["case_id"] in where:  # a case run again (its worker was lost): the last run's row, in place
+            rows[where[row["case_id"]]] = row
+        else:
+            where[row["case_id"]] = len(rows)
+            rows.append(row)
     return meta, rows
 
 
@@ -119,14 +122,22 @@ def _journal(path: Path) -> Path:
     return path.parent / f".{path.name}.journal"
 
 
-def _journal_rows(path: Path) -> list[dict]:
+def _journal_head(meta: dict) -> str:
+    """A journal's first line: the study it belongs to."""
+    return _CSV_MARK + json.dumps(meta, sort_keys=True) + "\n"
+
+
+def _journal_rows(path: Path, meta: dict) -> list[dict]:
     """The rows a Parquet table's journal holds beyond the file (none when there is no journal);
-    a last line a killed study was writing is dropped."""
+    a last line a killed study was writing is dropped; a journal of another study is refused."""
+    journal = _journal(path)
     try:
-        text = _journal(path).read_text(encoding="utf-8")
+        text = journal.read_text(encoding="utf-8")
     except FileNotFoundError:
         return []
-    return [json.loads(line) for line in text.split("\n")[:-1]]
+    if not text.startswith(_journal_head(meta)):
+        raise ValueError(f"{journal} beside it is not its journal: remove it if the table is whole without it")
+    return [json.loads(line) for line in text.split("\n")[1:-1]]
 
 
 @dataclass
@@ -144,6 +155,7 @@ class StudyTable:
 
     def __post_init__(self) -> None:
         self._where = {r["case_id"]: i for i, r in enumerate(self.rows)}  # each case's row
+        self._replaced = False  # a row run again: a CSV then has its old line too, until close()
 
     @property
     def done(self) -> frozenset[str]:
@@ -153,7 +165,7 @@ class StudyTable:
     def close(self) -> None:
         """Write what the file lacks (a study that computed nothing new; a Parquet file's journal),
         and let another study have it."""
-        if not self.path.exists() or _journal(self.path).exists():
+        if not self.path.exists() or self._replaced or _journal(self.path).exists():
             self._write_all()
         if self.lock is not None:
             self.lock.close()  # the lock goes with its descriptor
@@ -177,8 +189,10 @@ class StudyTable:
             "status": run.status,
             "elapsed_s": run.elapsed_s,
         }
+        check_interrupts()  # a Ctrl-C that a library swallowed stops the study here
         if run.case_id in self._where:  # run again (its worker was lost): the new row replaces it
             self.rows[self._where[run.case_id]] = row
+            self._replaced = True
         else:
             self._where[run.case_id] = len(self.rows)
             self.rows.append(row)
@@ -188,8 +202,12 @@ class StudyTable:
         elif self.path.suffix == ".csv" or not self.path.exists():
             self._write_all()
         else:
-            with _journal(self.path).open("a", encoding="utf-8") as stream:
-                stream.write(json.dumps(row) + "\n")
+            journal = _journal(self.path)
+            try:
+                with journal.open("a", encoding="utf-8") as stream:
+                    stream.write((_journal_head(self.meta) if stream.tell() == 0 else "") + json.dumps(row) + "\n")
+            except OSError as err:
+                raise InputError("--out", f"cannot write {journal} ({err.strerror or err})") from None
             if time.perf_counter() - self.written >= max(PARQUET_EVERY_S, PARQUET_SHARE * self.cost):
                 self._write_all()
 
@@ -206,7 +224,10 @@ class StudyTable:
         start = time.perf_counter()
         table = pa.Table.from_pylist([{c: r[c] for c in columns} for r in self.rows], schema=schema)
         replace_file(self.path, lambda temporary: pq.write_table(table, temporary), key="--out")
-        _journal(self.path).unlink(missing_ok=True)  # its rows are in the file now
+        try:
+            _journal(self.path).unlink(missing_ok=True)  # its rows are in the file now
+        except OSError as err:
+            raise InputError("--out", f"cannot remove {_journal(self.path)} ({err.strerror or err})") from None
         self.written = time.perf_counter()
         self.cost = self.written - start
 

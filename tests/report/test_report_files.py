@@ -99,14 +99,19 @@ def test_a_report_on_two_worker_processes_is_the_in_process_one_to_the_byte(bina
     process (checked above) but about 20 s in each fresh worker; make report's baseline has them,
     and was checked so."""
     import aselin.report
+    import aselin.study.engine
 
     parts = aselin.report._part_names
+    clusters = []
+    client = aselin.study.engine._client
+    monkeypatch.setattr(aselin.study.engine, "_client", lambda *args: clusters.append(args) or client(*args))
     monkeypatch.setattr(aselin.report, "_part_names", lambda design: [p for p in parts(design) if p != "benchmarks"])
     serial = write_report(binary, tmp_path / "serial", settings=LIGHT)
     steps = []
     on_two = write_report(
         binary, tmp_path / "two", progress=steps.append, settings=dataclasses.replace(LIGHT, workers=2)
     )
+    assert clusters == [(2, None)]  # the second run's, of 2 local workers; none for the first
     files = sorted(p.name for p in serial.iterdir())
     assert sorted(p.name for p in on_two.iterdir()) == files and len(files) > 15
     for name in files:

@@ -411,7 +411,7 @@ def test_a_parquet_study_stopped_half_way_keeps_its_cases_in_the_journal_and_res
 
     assert pq.read_table(out).num_rows == 1  # the first row: the file exists from its first case
     journal = tmp_path / ".s.parquet.journal"
-    assert len(journal.read_text().splitlines()) == 4
+    assert len(journal.read_text().splitlines()) == 1 + 4  # the study it belongs to, then the rows
     assert [r["case"] for r in _rows(out)] == [0, 1, 2, 3, 4]
     with journal.open("a") as stream:
         stream.write('{"case": 5, "case_id": "half-wri')  # the line a killed study was writing
@@ -421,6 +421,10 @@ def test_a_parquet_study_stopped_half_way_keeps_its_cases_in_the_journal_and_res
     assert [r["case"] for r in rows] == list(range(8)) and len({r["case_id"] for r in rows}) == 8
     for row in rows:
         assert row["flutter_speed"] == flutter_sweep(binary.with_values({"wing.GJ": row["wing.GJ"]})).flutter_speed
+    # a journal left beside the file by another study is refused, never merged
+    (tmp_path / ".s.parquet.journal").write_text('# aselin study {"design": "another"}\n{"case": 0}\n')
+    with pytest.raises(InputError, match=r"s\.parquet\.journal beside it is not its journal: remove it"):
+        read_table(out)
 
 
 @pytest.mark.parametrize("suffix", [".csv", ".parquet"])
@@ -448,4 +452,6 @@ def test_a_case_whose_worker_was_lost_is_run_again_on_resume(binary, tmp_path, m
     assert summary.computed == 1 and summary.failed == 0
     rows = _rows(out)
     assert [r["case"] for r in rows] == [0, 1, 2, 3] and [r["status"] for r in rows] == ["ok"] * 4
+    if suffix == ".csv":  # the file itself rewritten: the lost worker's line is gone
+        assert "worker lost" not in out.read_text() and out.read_text().count("\n") == 2 + 4
     assert rows[2]["flutter_speed"] == flutter_sweep(binary.with_values({"wing.GJ": rows[2]["wing.GJ"]})).flutter_speed
