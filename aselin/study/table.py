@@ -189,7 +189,6 @@ class StudyTable:
             "status": run.status,
             "elapsed_s": run.elapsed_s,
         }
-        check_interrupts()  # a Ctrl-C that a library swallowed stops the study here
         if run.case_id in self._where:  # run again (its worker was lost): the new row replaces it
             self.rows[self._where[run.case_id]] = row
             self._replaced = True
@@ -210,6 +209,7 @@ class StudyTable:
                 raise InputError("--out", f"cannot write {journal} ({err.strerror or err})") from None
             if time.perf_counter() - self.written >= max(PARQUET_EVERY_S, PARQUET_SHARE * self.cost):
                 self._write_all()
+        check_interrupts()  # the row kept: a Ctrl-C that a library swallowed stops the study here
 
     def _write_parquet(self) -> None:
         import pyarrow as pa

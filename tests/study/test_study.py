@@ -455,3 +455,22 @@ def test_a_case_whose_worker_was_lost_is_run_again_on_resume(binary, tmp_path, m
     if suffix == ".csv":  # the file itself rewritten: the lost worker's line is gone
         assert "worker lost" not in out.read_text() and out.read_text().count("\n") == 2 + 4
     assert rows[2]["flutter_speed"] == flutter_sweep(binary.with_values({"wing.GJ": rows[2]["wing.GJ"]})).flutter_speed
+
+
+def test_a_ctrl_c_that_a_library_swallowed_stops_the_study_with_its_rows_kept(binary, tmp_path, monkeypatch):
+    """The console script remembers every Ctrl-C (aselin.outputs.catch_interrupts): one that a
+    library caught while a case ran stops the study once that case's row is in the table."""
+    import aselin.outputs
+
+    out = tmp_path / "s.csv"
+    interrupts: list[int] = []
+    monkeypatch.setattr(aselin.outputs, "_INTERRUPTS", interrupts)
+
+    def swallowed_during_the_second(p):  # as the second case completes, before its row is kept
+        if p.done == 2:
+            interrupts.append(signal.SIGINT)
+
+    grid = (parse_grid(binary, "wing.GJ=1.5e6:2.5e6:4"),)
+    with pytest.raises(KeyboardInterrupt):
+        run_study(binary, out, grids=grid, workers=0, progress=swallowed_during_the_second)
+    assert [r["case"] for r in _rows(out)] == [0, 1]
