@@ -55,11 +55,16 @@ def test_grids_are_the_product_and_random_draws_the_same_at_every_point(baseline
         ("random", "wing.GJ=normal(1e6,0)", "standard deviation must be > 0"),
         ("random", "wing.GJ=uniform(2,1)", "LO < HI"),
         ("random", "wing.GJ=beta(1,2)", "normal(MEAN,SD) or KEY=uniform(LO,HI)"),
+        # integer keys take whole points, and bounds whose values would overflow are refused
+        ("grid", "sweep.n=10:20:4", "are not all whole"),
+        ("random", "sweep.n=uniform(10,20)", "vary it with --grid"),
+        ("random", "wing.GJ=uniform(-1.7e308,1.7e308)", "would not all be finite"),
+        ("grid", "wing.GJ=-1.7e308:1.7e308:3", "not all finite"),
     ],
 )
 def test_a_bad_grid_or_distribution_is_one_line(baseline, flag, text, needle):
     parse = parse_grid if flag == "grid" else parse_random
-    with pytest.raises(InputError, match=None) as info:
+    with pytest.raises(InputError) as info:
         parse(baseline, text)
     assert needle in str(info.value) and "\n" not in str(info.value)
 
@@ -321,22 +326,6 @@ def test_each_case_is_cleared_against_its_own_dive_speed(binary, tmp_path):
     spread = parse_random(design, "envelope.dive_speed=uniform(75,80)")
     summary = run_study(design, tmp_path / "vd.csv", randoms=(spread,), samples=4, workers=0)
     assert summary.flutter_probability == 1.0 and "each case's 1.15 V_D" in summary.text()
-
-
-@pytest.mark.parametrize(
-    ("flag", "text", "needle"),
-    [
-        ("grid", "sweep.n=10:20:4", "are not all whole"),
-        ("random", "sweep.n=uniform(10,20)", "vary it with --grid"),
-        ("random", "wing.GJ=uniform(-1.7e308,1.7e308)", "would not all be finite"),
-        ("grid", "wing.GJ=-1.7e308:1.7e308:3", "not all finite"),
-    ],
-)
-def test_integer_keys_take_whole_points_and_huge_bounds_are_refused(baseline, flag, text, needle):
-    parse = parse_grid if flag == "grid" else parse_random
-    with pytest.raises(InputError) as info:
-        parse(baseline, text)
-    assert needle in str(info.value)
 
 
 def test_an_integer_key_is_varied_as_integers_and_a_missing_gust_is_an_error_row(binary, literature, tmp_path):
