@@ -431,9 +431,10 @@ def _interrupt_afterwards():
 
 
 def _solve(
-    problem: LoopProblem, ema: Ema, load_inertia: float, speed_bandwidth_hz: float
+    problem: LoopProblem, ema: Ema, load_inertia: float, speed_bandwidth_hz: float, starts: list | None = None
 ) -> tuple[np.ndarray, str, int, bool]:
-    """The NLP from each first guess in turn: the first success, or the last failure."""
+    """The NLP from each first guess in turn (``starts``, default :meth:`LoopProblem.starts`): the
+    first success, or the last failure."""
     solver = _solver(problem)
     wbs = 2 * np.pi * speed_bandwidth_hz
     wbp = 2 * np.pi * problem.targets.position_bandwidth_hz
@@ -443,7 +444,7 @@ def _solve(
     lbx = np.array([-np.inf, -np.inf, -np.inf, np.log(0.3 * wbs), np.log(0.3 * wbp)])
     ubx = np.array([np.inf, np.inf, np.inf, np.log(1.5 * wbs), np.log(1.5 * wbp)])
     iterations = 0
-    for x0 in problem.starts(ema, load_inertia, wbs):
+    for x0 in problem.starts(ema, load_inertia, wbs) if starts is None else starts:
         with _interrupt_afterwards():
             sol = solver.nlp(x0=x0, p=wbs, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
         stats = solver.nlp.stats()
@@ -455,17 +456,26 @@ def _solve(
 
 def _best_speed_bandwidth(problem: LoopProblem, ema: Ema, load_inertia: float) -> float | None:
     """Largest speed-loop bandwidth [Hz] the other targets allow, by bisection in log f between
-    a feasible bandwidth and the infeasible target (None if none above the position loop's)."""
+    a feasible bandwidth and the infeasible target (None if none above the position loop's).
 
-    def feasible(f: float) -> bool:
-        return _solve(problem, ema, load_inertia, f)[3]
-
+    Each probe starts from the last feasible design, its speed loop scaled to the probe's
+    bandwidth (K_p by the ratio, K_i by its square, the crossover by the ratio): the feasible set
+    moves continuously with the bandwidth, so the nearest feasible design is the start that
+    finds it if any does. One start instead of every first guess makes an infeasible probe (each
+    start run to IPOPT's verdict) 5 times cheaper; a probe it misses only lowers the estimate,
+    which stays achievable."""
     low, high = 1.5 * problem.targets.position_bandwidth_hz, problem.targets.speed_bandwidth_hz
-    if low >= high or not feasible(low):
+    if low >= high:
+        return None
+    z, _, _, ok = _solve(problem, ema, load_inertia, low)
+    if not ok:
         return None
     for _ in range(7):  # 2 % on the bandwidth for a factor-of-ten bracket
         mid = float(np.sqrt(low * high))
-        low, high = (mid, high) if feasible(mid) else (low, mid)
+        r = np.log(mid / low)
+        start = z + np.array([r, 2 * r, 0.0, r, 0.0])
+        found, _, _, ok = _solve(problem, ema, load_inertia, mid, starts=[start])
+        low, high, z = (mid, high, found) if ok else (low, mid, z)
     return low
 
 
