@@ -20,6 +20,7 @@ import sys
 
 import pytest
 
+import aselin.report
 from aselin import load_design
 from aselin.models.aero import strip_coefficients
 
@@ -98,3 +99,15 @@ def conner():
 def hodges_pierce():
     """Hodges & Pierce's pitch-plunge section (designs/hodges_pierce.toml): b = 0.5 m, omega_alpha = 50 rad/s."""
     return load_design(DESIGNS / "hodges_pierce.toml")
+
+
+_PART_NAMES = aselin.report._part_names
+
+
+def without_benchmarks(design) -> list[str]:
+    """The report's parts but the benchmarks, for ``monkeypatch.setattr(aselin.report,
+    "_part_names", without_benchmarks)`` where a test is about the report's files or its command:
+    the benchmarks are the same sections for every design (memoised in a process, and checked so
+    on the baseline's report in tests/report/test_report.py), about 25 s in a process that has not
+    computed them yet."""
+    return [name for name in _PART_NAMES(design) if name != "benchmarks"]

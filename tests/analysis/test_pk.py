@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from aselin.analysis.flutter import flutter_sweep, sweep_model
-from aselin.analysis.pk import pk_sweep
+from aselin.analysis.pk import _locate, _nearest, _real_axis, pk_sweep
 from aselin.design import DesignError
 from aselin.models.aeroelastic import airspeed_model
 from aselin.models.section import section_matrices
@@ -100,8 +100,8 @@ def test_in_steady_flow_the_section_flutters_where_its_frequencies_merge(hodges_
 @pytest.mark.parametrize("k_beta", [1e3, 1e4, 1e5, None])
 def test_on_the_strip_wing_p_k_with_the_lag_states_c_of_k_is_the_state_space_result(literature, k_beta):
     """Same aerodynamics, two methods: at a crossing the root is on the axis, where p-k's C(i k) and
-    the lag states' C(p b / V) are the same number, so the flutter speeds agree to 0.05 % (they
-    agree to about 1e-12 relative); the exact C(k) moves them by the approximation's own error."""
+    the lag states' C(p b / V) are the same number, so the flutter speeds agree to 1e-9 (both are
+    root-found to 1e-12); the exact C(k) moves them by the approximation's own error."""
     design = literature.with_values({"aero.model": "theodorsen"})
     design = design.without_control_surface() if k_beta is None else design.with_values(
         {"control_surface.stiffness_per_span": k_beta}
@@ -109,8 +109,8 @@ def test_on_the_strip_wing_p_k_with_the_lag_states_c_of_k_is_the_state_space_res
     state_space = flutter_sweep(design)
     lagged = pk_sweep(design, lift_deficiency=lag_function)
     exact = pk_sweep(design)
-    assert lagged.flutter_speed == pytest.approx(state_space.flutter_speed, rel=5e-4)
-    assert lagged.flutter_frequency_hz == pytest.approx(state_space.flutter_frequency_hz, rel=5e-4)
+    assert lagged.flutter_speed == pytest.approx(state_space.flutter_speed, rel=1e-9)
+    assert lagged.flutter_frequency_hz == pytest.approx(state_space.flutter_frequency_hz, rel=1e-9)
     assert exact.flutter_speed == pytest.approx(state_space.flutter_speed, rel=0.03)
     assert exact.flutter_speed != pytest.approx(state_space.flutter_speed, rel=1e-6)
 
@@ -156,3 +156,118 @@ def test_every_root_is_the_fixed_point_of_the_p_k_iteration(conner):
 def test_the_p_k_method_refuses_the_quasi_steady_model(literature):
     with pytest.raises(DesignError, match="theodorsen"):
         pk_sweep(literature)
+
+
+def _same_crossings(a, b) -> None:
+    assert [(c.mode, c.kind) for c in a.crossings] == [(c.mode, c.kind) for c in b.crossings]
+    for x, y in zip(a.crossings, b.crossings, strict=True):
+        assert x.speed == pytest.approx(y.speed, rel=1e-9)
+        assert x.frequency_hz == pytest.approx(y.frequency_hz, rel=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["spring", "ema", "sha", "ema-failed"])
+def test_p_k_with_the_lag_states_c_of_k_is_the_state_space_sweep_on_every_hinge(baseline, kind):
+    """The second method on the wing with its actuators: p-k iterated on the model without lag
+    states, with the lag states' own C(k), finds the state-space sweep's crossings (speed,
+    frequency, mode, kind) to 1e-9 on the spring, EMA, SHA and failed-EMA hinges (where the two
+    meet, the root is on the axis and both use one C). The failed EMA's damper-held surface has a
+    heavily damped root the iteration may leave open; the others' labels and divergence agree too."""
+    design = baseline.with_values({"aero.model": "theodorsen"})
+    pk = pk_sweep(design, actuator=kind, lift_deficiency=lag_function)
+    state_space = flutter_sweep(design, actuator=kind)
+    _same_crossings(pk, state_space)
+    assert pk.flutter_speed is not None and pk.title == design.name
+    assert pk.reversal_speed == state_space.reversal_speed
+    assert pk.divergence_speed == pytest.approx(state_space.divergence_speed, rel=1e-9)
+    assert pk.n_modes == pk.eigenvalues.shape[1] == {"spring": 3, "ema": 6, "sha": 5, "ema-failed": 4}[kind]
+    if kind != "ema-failed":  # its zero root (the free surface) has no energy to label it by
+        assert pk.mode_labels == state_space.mode_labels[: pk.n_modes]
+
+
+def test_a_coarse_grid_is_followed_on_the_fine_one(literature):
+    """Given 8 speeds, the sweep reports those 8, its roots at them are the default grid's roots
+    there to 1e-9 (followed on TRACKING_POINTS speeds in between, not jumped), and its crossings are
+    the same (root-found, not read off the grid); two crossings and a recovery (k_beta = 1e3)."""
+    design = literature.with_values({"aero.model": "theodorsen", "control_surface.stiffness_per_span": 1e3})
+    full = pk_sweep(design, lift_deficiency=lag_function)
+    given = full.speed[::57]
+    coarse = pk_sweep(design, given, lift_deficiency=lag_function, title="coarse")
+    np.testing.assert_array_equal(coarse.speed, given)
+    np.testing.assert_allclose(coarse.eigenvalues, full.eigenvalues[::57], rtol=1e-9, atol=1e-9)
+    _same_crossings(coarse, full)
+    assert [c.kind for c in coarse.crossings] == ["onset", "onset", "recovery"] and coarse.title == "coarse"
+
+
+def test_a_mode_already_unstable_at_the_first_speed_is_reported_so(literature):
+    """From 50 m/s (past the k_beta = 1e3 wing's first onset, 45.77 m/s) the first mode is unstable
+    at the start, as the state-space sweep of the same speeds says; the next onset is still found."""
+    design = literature.with_values({"aero.model": "theodorsen", "control_surface.stiffness_per_span": 1e3})
+    speeds = np.linspace(50.0, 100.0, 11)
+    pk = pk_sweep(design, speeds, lift_deficiency=lag_function)
+    state_space = flutter_sweep(design, speeds)
+    assert pk.unstable_at_start == state_space.unstable_at_start == (1,)
+    _same_crossings(pk, state_space)
+
+
+def test_a_c_of_k_without_a_p_k_solution_is_refused(conner):
+    """A lift deficiency that jumps between 1 and 0.2 with k has no root with omega = Im p for a
+    lightly damped mode: one error naming the speed, never a root that is not a fixed point."""
+
+    def jumping(k):
+        return np.where(np.sin(40 * np.asarray(k, dtype=float)) > 0, 1.0, 0.2) + 0j
+
+    with pytest.raises(DesignError, match=r"sweep: the p-k iteration did not converge at [\d.]+ m/s"):
+        pk_sweep(conner, lift_deficiency=jumping)
+
+
+def test_an_actuator_needs_a_control_surface(binary):
+    with pytest.raises(DesignError, match="control_surface"):
+        pk_sweep(binary.with_values({"aero.model": "theodorsen"}), actuator="ema")
+
+
+class _Following:
+    """A stand-in for the p-k iteration whose one root has the real part V - 1.3 when followed from
+    a start at most ``reach`` m/s below (its speed is the start's imaginary part), and is another
+    mode's stable root (-5) when followed further: the case of a mode lost in one step."""
+
+    def __init__(self, reach: float) -> None:
+        self.reach = reach
+
+    def roots(self, speed, start):
+        followed = speed - start[0].imag <= self.reach
+        return np.array([complex(speed - 1.3 if followed else -5.0, speed)]), 1.0
+
+
+def test_a_crossing_is_found_where_one_step_loses_the_mode():
+    """Followed in one step from 1 to 2 m/s the root is another mode's (same sign as at 1 m/s, so no
+    bracket): the interval is halved until the mode is followed, and its crossing, 1.3 m/s, found."""
+    speed, root = _locate(_Following(0.6), 1.0, 2.0, np.array([complex(-0.3, 1.0)]), 0)
+    assert speed == pytest.approx(1.3, rel=1e-12) and abs(root.real) < 1e-9
+    # Never followed: the halving stops at the end of the interval, which it returns.
+    speed, root = _locate(_Following(0.0), 1.0, 2.0, np.array([complex(-0.3, 1.0)]), 0)
+    assert 2.0 - 2e-9 <= speed <= 2.0 and root == complex(-5.0, speed)
+
+
+def test_each_mode_takes_its_own_nearest_root():
+    """The nearest root in the estimate's half-plane, never one taken by an earlier mode; where two
+    real roots merge into a pair the second takes its conjugate; a mode below the axis takes the
+    conjugates (the roots of A(V, conj C)); and the largest |lambda| of all the matrices' roots."""
+    lam = np.array([[1j, 3j, -4.0], [1j, 3j, -4.0]])
+    chosen, radius = _nearest(lam, np.array([1.0j, 1.01j]))
+    np.testing.assert_array_equal(chosen, [1j, 3j])  # the second is nearest 1j too, but it is taken
+    assert radius == 4.0
+    pair = np.array([[-1 + 0.2j, -1 - 0.2j, -6.0]] * 2)
+    chosen, _ = _nearest(pair, np.array([-0.9 + 0j, -1.1 + 0j]))
+    np.testing.assert_array_equal(chosen, [-1 + 0.2j, -1 - 0.2j])
+    chosen, _ = _nearest(np.array([[-1 + 0.2j, -0.5 - 2j, -6.0]]), np.array([-1 - 0.25j]))
+    assert chosen[0] == -1 - 0.2j  # the conjugate of the upper root, not the lower root -0.5 - 2j
+    chosen, _ = _nearest(np.array([[2 - 0.1j, -1 + 0.5j]]), np.array([2 + 0.1j]))
+    assert chosen[0] == -1 + 0.5j  # the nearest, 2 - 0.1j, is in the other half-plane
+
+
+def test_round_off_imaginary_parts_are_put_on_the_real_axis_row_by_row():
+    lam = np.array([[3.0 + 1e-11j, 1j], [1e-11 + 1e-11j, 2e-11 + 1e-21j]])
+    out = _real_axis(lam)
+    np.testing.assert_array_equal(out[0], [3.0, 1j])  # 1e-11 of a row whose largest root is 3
+    np.testing.assert_array_equal(out[1], [1e-11 + 1e-11j, 2e-11])  # a row of tiny roots keeps its own scale
+    assert out.dtype == complex

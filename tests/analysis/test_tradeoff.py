@@ -26,7 +26,7 @@ pytestmark = pytest.mark.xdist_group("baseline_report")
 
 @pytest.fixture(scope="module")
 def front(baseline):
-    return flutter_tradeoff(baseline, bandwidths=[1.5, 3.0])
+    return flutter_tradeoff(baseline, bandwidths=[1.0, 3.0])  # the report's SHORTER trade-off
 
 
 def test_each_point_beats_the_plain_design_at_its_bandwidth(baseline, front):

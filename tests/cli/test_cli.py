@@ -9,10 +9,11 @@ from pathlib import Path
 
 import pytest
 
+import aselin.report
 from aselin import flutter_sweep, load_design
 from aselin.cli import main
 
-from ..conftest import DATA, DESIGNS, binary_divergence_speed
+from ..conftest import DATA, DESIGNS, binary_divergence_speed, without_benchmarks
 
 SCRIPT = Path(sys.executable).with_name("aselin")
 
@@ -103,7 +104,8 @@ def test_console_script_json(tmp_path):
     assert out["divergence_speed"] == pytest.approx(binary_divergence_speed(load_design(DESIGNS / "binary.toml")))
 
 
-def test_report_command(tmp_path, capsys):
+def test_report_command(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(aselin.report, "_part_names", without_benchmarks)
     assert main(["report", str(DESIGNS / "binary.toml"), "--out", str(tmp_path / "bin")]) == 0
     _, err = capsys.readouterr()
     assert "sweep: binary model" in err  # progress on the terminal

@@ -261,6 +261,21 @@ def test_the_aerodynamic_model_and_benchmark_sections_hold_what_the_library_comp
     )
 
 
+def test_the_benchmarks_memoised_in_a_process_are_the_same_files(report_dir, baseline, tmp_path):
+    """The benchmark sections are the same for every design, computed once in a process (a
+    comparison's second report, a study's): drawn again from the memo, their figures are the
+    report's to the byte (no date, fixed ids) and their summary is the report's."""
+    from aselin.report.aerodynamics import benchmarks_section
+
+    section = benchmarks_section(baseline, tmp_path, SHORTER, lambda _message: None)
+    figures = sorted(p.name for p in tmp_path.iterdir())
+    assert len(figures) == 6 and all(name.startswith("fig_benchmark_") for name in figures)  # 3 PNG, 3 SVG
+    for name in figures:
+        assert (tmp_path / name).read_bytes() == (report_dir / name).read_bytes(), name
+    summary = json.loads((report_dir / "summary.json").read_text())["benchmarks"]
+    assert json.loads(json.dumps(dict(section.summary))) == summary
+
+
 def test_the_loops_for_flutter_section_holds_what_the_library_computes(report_dir, baseline):
     """Issue 16's section: the trade-off's front and the two designs as the library finds them
     (the gains for flutter reach a higher flutter speed than the plain ones at the same

@@ -10,8 +10,11 @@ import shutil
 
 import pytest
 
+import aselin.report
 from aselin.report import ReportSettings, write_report
 from aselin.report.compare import write_comparison
+
+from ..conftest import without_benchmarks
 
 # One report for the whole module: xdist keeps these tests on one worker.
 pytestmark = pytest.mark.xdist_group("report_files")
@@ -24,19 +27,9 @@ LIGHT = ReportSettings(validation_t_end=8.0, onset_scan=4, onset_t_end=8.0, free
 def comparison(tmp_path_factory, literature):
     """Seed Table 2.2's medium control stiffness (the literature design) against the high one."""
     stiff = literature.with_values({"control_surface.stiffness_per_span": 1e5})
-    return write_comparison(literature, stiff, tmp_path_factory.mktemp("compare") / "cmp", settings=LIGHT)
-
-
-def test_the_benchmarks_memoised_in_a_process_are_the_same_files(comparison):
-    """The comparison renders A's report, then B's with the benchmark sections (the same for every
-    design) memoised: their figures and their summary the same to the byte (no date, fixed ids)."""
-    a, b = comparison / "A_literature", comparison / "B_literature"
-    figures = sorted(p.name for p in a.glob("fig_benchmark_*"))
-    assert len(figures) >= 6  # PNG and SVG of Hodges & Pierce, Conner et al., Conner's cycles
-    for name in figures:
-        assert (b / name).read_bytes() == (a / name).read_bytes(), name
-    summaries = [json.loads((d / "summary.json").read_text())["benchmarks"] for d in (a, b)]
-    assert summaries[0] == summaries[1]
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(aselin.report, "_part_names", without_benchmarks)
+        return write_comparison(literature, stiff, tmp_path_factory.mktemp("compare") / "cmp", settings=LIGHT)
 
 
 def test_failed_report_leaves_the_previous_one(comparison, binary, tmp_path, monkeypatch):
@@ -95,17 +88,14 @@ def test_a_report_on_two_worker_processes_is_the_in_process_one_to_the_byte(bina
     """The binary design's report rendered twice, in this process and (issue 17: aselin report
     --workers 2) its parts on a local cluster of 2 worker processes, each writing its figures:
     every file the same to the byte (summary.json, index.html, the PNGs, the SVGs: no date, fixed
-    ids). The benchmarks are left out of both: the same sections for every design, memoised in a
-    process (checked above) but about 20 s in each fresh worker; make report's baseline has them,
-    and was checked so."""
-    import aselin.report
+    ids). The benchmarks are left out of both (:func:`without_benchmarks`; make report's baseline
+    has them, and was checked so)."""
     import aselin.study.engine
 
-    parts = aselin.report._part_names
     clusters = []
     client = aselin.study.engine._client
     monkeypatch.setattr(aselin.study.engine, "_client", lambda *args: clusters.append(args) or client(*args))
-    monkeypatch.setattr(aselin.report, "_part_names", lambda design: [p for p in parts(design) if p != "benchmarks"])
+    monkeypatch.setattr(aselin.report, "_part_names", without_benchmarks)
     serial = write_report(binary, tmp_path / "serial", settings=LIGHT)
     steps = []
     on_two = write_report(
