@@ -63,6 +63,18 @@ def test_the_flutter_constraints_derivatives_are_its_central_differences(baselin
     np.testing.assert_array_equal(np.array(ca.Function("j", [z], [ca.jacobian(f(z), z)])(x)), exact)
 
 
+def test_the_callback_of_any_grid_is_that_grids_damping_and_jacobian(baseline):
+    """The CasADi function of a 9-point grid (not the NLP's GRID_POINTS) gives that grid's zeta_min
+    and, through CasADi's differentiation, its exact Jacobian: the grid size reaches both callbacks."""
+    x = _x(baseline, 80.0)
+    grid = damping_on_grid(baseline, x, points=9)
+    f = flutter_constraint(baseline, points=9)
+    z = ca.MX.sym("x", 4)
+    np.testing.assert_array_equal(np.array(f(x)).ravel(), grid.zeta)
+    np.testing.assert_array_equal(np.array(ca.Function("j", [z], [ca.jacobian(f(z), z)])(x)), grid.jacobian)
+    assert grid.zeta.shape == (9,) and grid.speeds[-1] == 80.0
+
+
 def test_the_least_damping_grid_is_the_sweeps(baseline):
     """Independent of the NLP: zeta_min on the grid changes sign where the tracked sweep of the
     same gains finds flutter (baseline EMA, 77.53 m/s)."""
