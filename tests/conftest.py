@@ -101,7 +101,7 @@ def hodges_pierce():
     return load_design(DESIGNS / "hodges_pierce.toml")
 
 
-_PART_NAMES = aselin.report._part_names
+_PART_NAMES = aselin.report._part_names  # the report's own, kept before any test patches it
 
 
 def without_benchmarks(design) -> list[str]:

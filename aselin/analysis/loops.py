@@ -22,6 +22,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import functools
+import math
 import signal
 import threading
 from dataclasses import dataclass, field
@@ -458,25 +459,35 @@ def _best_speed_bandwidth(problem: LoopProblem, ema: Ema, load_inertia: float) -
     """Largest speed-loop bandwidth [Hz] the other targets allow, by bisection in log f between
     a feasible bandwidth and the infeasible target (None if none above the position loop's).
 
-    Each probe starts from the last feasible design, its speed loop scaled to the probe's
-    bandwidth (K_p by the ratio, K_i by its square, the crossover by the ratio): the feasible set
-    moves continuously with the bandwidth, so the nearest feasible design is the start that
-    finds it if any does. One start instead of every first guess makes an infeasible probe (each
-    start run to IPOPT's verdict) 5 times cheaper; a probe it misses only lowers the estimate,
-    which stays achievable."""
-    low, high = 1.5 * problem.targets.position_bandwidth_hz, problem.targets.speed_bandwidth_hz
-    if low >= high:
+    Each probe starts first from the last feasible design, its speed loop scaled to the probe's
+    bandwidth (K_p by the ratio, K_i by its square, the crossover by the ratio), then from the
+    first of the rigid-body guesses: two starts instead of all six make an infeasible probe (each
+    start run to IPOPT's verdict) about 3 times cheaper. A feasible probe that both miss lowers
+    the estimate. The answer is then solved again as the design itself is (every first guess),
+    and lowered by 2 % steps until that succeeds: a target set to it is met."""
+    first, high = 1.5 * problem.targets.position_bandwidth_hz, problem.targets.speed_bandwidth_hz
+    if first >= high:
         return None
-    z, _, _, ok = _solve(problem, ema, load_inertia, low)
+    z, _, _, ok = _solve(problem, ema, load_inertia, first)
     if not ok:
         return None
+    low = first
     for _ in range(7):  # 2 % on the bandwidth for a factor-of-ten bracket
         mid = float(np.sqrt(low * high))
         r = np.log(mid / low)
-        start = z + np.array([r, 2 * r, 0.0, r, 0.0])
-        found, _, _, ok = _solve(problem, ema, load_inertia, mid, starts=[start])
+        starts = [z + np.array([r, 2 * r, 0.0, r, 0.0]), problem.starts(ema, load_inertia, 2 * np.pi * mid)[0]]
+        found, _, _, ok = _solve(problem, ema, load_inertia, mid, starts=starts)
         low, high, z = (mid, high, found) if ok else (low, mid, z)
+    while low > first and not _solve(problem, ema, load_inertia, low)[3]:
+        low = max(first, low / 1.02)
     return low
+
+
+def _rounded_down(x: float, digits: int = 3) -> float:
+    """``x`` > 0 rounded down to ``digits`` significant digits (a best achievable value quoted to
+    the user stays achievable)."""
+    scale = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    return math.floor(x / scale * (1 + 1e-12)) * scale
 
 
 @dataclass(frozen=True)
@@ -517,7 +528,7 @@ def _design(bench: _Bench, fastest: bool = False) -> LoopDesign:
     if not ok:
         best = _best_speed_bandwidth(problem, ema, load_inertia)
         if best is None or best < targets.speed_bandwidth_hz:
-            achievable = "none above the position loop's" if best is None else f"about {best:.3g} Hz"
+            achievable = "none above the position loop's" if best is None else f"about {_rounded_down(best):.3g} Hz"
             raise DesignError(
                 "ema.targets.speed_bandwidth_hz",
                 f"got {targets.speed_bandwidth_hz}, cannot be met with phase margin >= {targets.phase_margin_deg} deg "
@@ -610,7 +621,7 @@ def _flutter_design(problem: LoopProblem, bench: _Bench, z: np.ndarray) -> tuple
     if not found or best[5] < required:
         damped = f", every mode damped >= {t.min_damping}" if t.min_damping > 0 else ""
         best_text = (
-            f"the best flutter speed achievable is about {best[5]:.1f} m/s"
+            f"the best flutter speed achievable is about {math.floor(best[5] * 10) / 10:.1f} m/s"
             if found
             else f"no gains were found that meet them with every mode so damped (IPOPT: {status})"
         )

@@ -45,6 +45,9 @@ TOLERANCE = 1e-11  # change of a root, relative to the matrix's spectral radius,
 MAX_ITERATIONS = 200
 HEAVILY_DAMPED = 0.3  # damping ratio above which a root's p-k iteration may be left unconverged
 REAL_ROOT = 1e-10  # |Im p| / rho(A) below which a root is real (round-off of a complex-held matrix)
+# |Re p| / |p| at most, of the root where a crossing is found: a sign change whose root is further
+# from the axis is a jump between modes (the baseline's crossings, root-found to 1e-12 in speed: 2e-16 to 5e-14)
+ON_AXIS = 1e-6
 
 LiftDeficiency = Callable[[ArrayLike], np.ndarray]
 
@@ -241,19 +244,32 @@ def _labels(model: AirspeedModel, eig: tuple[np.ndarray, np.ndarray], modes: np.
 
 def _locate(pk: _Pk, v0: float, v1: float, start: np.ndarray, mode: int) -> tuple[float, complex]:
     """The speed in [v0, v1] where the p-k root of ``mode`` (from its roots ``start`` at v0) has a
-    zero real part, and the root there."""
+    zero real part, and the root there. Where one step from v0 finds no zero (the root at v1 is
+    within the neutral band, or followed in one step it is another mode's), the interval is halved;
+    a sign change that is a jump to another mode's root, not a zero, is refused (DesignError)."""
 
     def root(speed: float) -> complex:
         return complex(pk.roots(speed, start)[0][mode]) if speed > v0 else complex(start[mode])
 
+    def on_axis(p: complex) -> bool:
+        return abs(p.real) <= ON_AXIS * abs(p)
+
     try:
-        speed = brentq(lambda s: root(s).real, v0, v1, xtol=1e-12, rtol=RTOL)
-    except ValueError:  # the mode's root at v1, followed from v0 in one step, is another mode's
-        middle = 0.5 * (v0 + v1)
-        if v1 - v0 <= 1e-9 * max(v1, 1.0):
-            return v1, root(v1)
-        left = pk.roots(middle, start)[0]
-        if (left[mode].real > 0) == (start[mode].real > 0):
-            return _locate(pk, middle, v1, left, mode)
-        return _locate(pk, v0, middle, start, mode)
-    return float(speed), root(speed)
+        speed = float(brentq(lambda s: root(s).real, v0, v1, xtol=1e-12, rtol=RTOL))
+    except ValueError:  # no sign change over the step
+        speed = None
+    if speed is not None and on_axis(found := root(speed)):
+        return speed, found
+    if v1 - v0 <= 1e-9 * max(v1, 1.0):
+        if on_axis(end := root(v1)):
+            return v1, end
+        raise DesignError(
+            "sweep",
+            f"the p-k root of mode {mode} jumps to another mode's near {v1:g} m/s instead of crossing the axis: "
+            "a finer sweep (sweep.n), or --method state-space",
+        )
+    middle = 0.5 * (v0 + v1)
+    left = pk.roots(middle, start)[0]
+    if (left[mode].real > 0) == (start[mode].real > 0):
+        return _locate(pk, middle, v1, left, mode)
+    return _locate(pk, v0, middle, start, mode)

@@ -79,9 +79,9 @@ def test_infeasible_target_names_it_and_the_best_achievable():
     assert "got 60.0, cannot be met" in message
     best = float(message.rsplit("about ", 1)[1].split(" Hz", maxsplit=1)[0])
     assert 15.0 < best < 35.0
-    # ... and the best achievable is indeed achievable.
-    achieved = design_loops(load_design(BASELINE, {"ema.targets.speed_bandwidth_hz": 0.97 * best})).achieved
-    assert achieved.speed_bandwidth_hz == pytest.approx(0.97 * best, rel=0.02)
+    # ... and the best achievable, as quoted, is achievable.
+    achieved = design_loops(load_design(BASELINE, {"ema.targets.speed_bandwidth_hz": best})).achieved
+    assert achieved.speed_bandwidth_hz == pytest.approx(best, rel=0.02)
 
 
 def test_given_gains_are_checked_not_designed(baseline, tmp_path):

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from aselin.analysis.flutter import flutter_sweep, sweep_model
 from aselin.analysis.pk import _locate, _nearest, _real_axis, pk_sweep
+from aselin.analysis.static import reversal_speed
 from aselin.design import DesignError
 from aselin.models.aeroelastic import airspeed_model
 from aselin.models.section import section_matrices
@@ -170,14 +171,15 @@ def test_p_k_with_the_lag_states_c_of_k_is_the_state_space_sweep_on_every_hinge(
     """The second method on the wing with its actuators: p-k iterated on the model without lag
     states, with the lag states' own C(k), finds the state-space sweep's crossings (speed,
     frequency, mode, kind) to 1e-9 on the spring, EMA, SHA and failed-EMA hinges (where the two
-    meet, the root is on the axis and both use one C). The failed EMA's damper-held surface has a
+    meet, the root is on the axis and both use one C; measured 1e-15 to 1e-13, so 1e-9 leaves four
+    orders for the iteration's stopping tolerance). The failed EMA's damper-held surface has a
     heavily damped root the iteration may leave open; the others' labels and divergence agree too."""
     design = baseline.with_values({"aero.model": "theodorsen"})
     pk = pk_sweep(design, actuator=kind, lift_deficiency=lag_function)
     state_space = flutter_sweep(design, actuator=kind)
     _same_crossings(pk, state_space)
     assert pk.flutter_speed is not None and pk.title == design.name
-    assert pk.reversal_speed == state_space.reversal_speed
+    assert pk.reversal_speed == reversal_speed(design)  # wiring: its physics is in tests/analysis/test_static.py
     assert pk.divergence_speed == pytest.approx(state_space.divergence_speed, rel=1e-9)
     assert pk.n_modes == pk.eigenvalues.shape[1] == {"spring": 3, "ema": 6, "sha": 5, "ema-failed": 4}[kind]
     if kind != "ema-failed":  # its zero root (the free surface) has no energy to label it by
@@ -207,6 +209,7 @@ def test_a_mode_already_unstable_at_the_first_speed_is_reported_so(literature):
     state_space = flutter_sweep(design, speeds)
     assert pk.unstable_at_start == state_space.unstable_at_start == (1,)
     _same_crossings(pk, state_space)
+    assert [(c.mode, c.kind) for c in pk.crossings] == [(2, "onset")]  # 52.66 m/s
 
 
 def test_a_c_of_k_without_a_p_k_solution_is_refused(conner):
@@ -226,36 +229,52 @@ def test_an_actuator_needs_a_control_surface(binary):
 
 
 class _Following:
-    """A stand-in for the p-k iteration whose one root has the real part V - 1.3 when followed from
-    a start at most ``reach`` m/s below (its speed is the start's imaginary part), and is another
-    mode's stable root (-5) when followed further: the case of a mode lost in one step."""
+    """A stand-in for the p-k iteration: its one root is ``followed(V)`` when followed from a start at
+    most ``reach`` m/s below (the start's speed is its imaginary part), and ``lost`` (another mode's
+    root) when followed further: a mode lost in one long step."""
 
-    def __init__(self, reach: float) -> None:
-        self.reach = reach
+    def __init__(self, reach: float, followed, lost: float) -> None:
+        self.reach, self.followed, self.lost = reach, followed, lost
 
     def roots(self, speed, start):
-        followed = speed - start[0].imag <= self.reach
-        return np.array([complex(speed - 1.3 if followed else -5.0, speed)]), 1.0
+        real = self.followed(speed) if speed - start[0].imag <= self.reach else self.lost
+        return np.array([complex(real, speed)]), 1.0
+
+
+START = np.array([complex(-0.3, 1.0)])  # the root at 1 m/s, stable
 
 
 def test_a_crossing_is_found_where_one_step_loses_the_mode():
-    """Followed in one step from 1 to 2 m/s the root is another mode's (same sign as at 1 m/s, so no
-    bracket): the interval is halved until the mode is followed, and its crossing, 1.3 m/s, found."""
-    speed, root = _locate(_Following(0.6), 1.0, 2.0, np.array([complex(-0.3, 1.0)]), 0)
+    """Followed in one step from 1 to 2 m/s the root is another mode's, stable like it (no sign
+    change): the interval is halved until the mode is followed, and its crossing, 1.3 m/s, found."""
+    speed, root = _locate(_Following(0.6, lambda v: v - 1.3, -5.0), 1.0, 2.0, START, 0)
     assert speed == pytest.approx(1.3, rel=1e-12) and abs(root.real) < 1e-9
-    # Never followed: the halving stops at the end of the interval, which it returns.
-    speed, root = _locate(_Following(0.0), 1.0, 2.0, np.array([complex(-0.3, 1.0)]), 0)
-    assert 2.0 - 2e-9 <= speed <= 2.0 and root == complex(-5.0, speed)
+
+
+@pytest.mark.parametrize("lost", [-5.0, 5.0])
+def test_a_jump_to_another_modes_root_is_not_a_crossing(lost):
+    """A mode that stays stable (Re p = -0.3) while its one-step root is another mode's, stable or
+    unstable (the sign change is then a jump, where the root-finding would stop): refused, never a
+    crossing at a root off the axis."""
+    with pytest.raises(DesignError, match=r"sweep: the p-k root of mode 0 jumps to another mode's near 2 m/s"):
+        _locate(_Following(0.6, lambda v: -0.3, lost), 1.0, 2.0, START, 0)
+
+
+def test_a_root_within_the_neutral_band_at_the_step_end_is_its_crossing():
+    """The step's end root is on the axis to round-off (+1e-12, unstable only past the neutral
+    band): no sign change to root-find, so the crossing is that end."""
+    speed, root = _locate(_Following(2.0, lambda v: -0.3 if v < 2.0 else 1e-12, -5.0), 1.0, 2.0, START, 0)
+    assert speed == 2.0 and root == complex(1e-12, 2.0)
 
 
 def test_each_mode_takes_its_own_nearest_root():
     """The nearest root in the estimate's half-plane, never one taken by an earlier mode; where two
     real roots merge into a pair the second takes its conjugate; a mode below the axis takes the
     conjugates (the roots of A(V, conj C)); and the largest |lambda| of all the matrices' roots."""
-    lam = np.array([[1j, 3j, -4.0], [1j, 3j, -4.0]])
+    lam = np.array([[1j, 3j, -4.0], [1j, 3j, -7.0]])
     chosen, radius = _nearest(lam, np.array([1.0j, 1.01j]))
     np.testing.assert_array_equal(chosen, [1j, 3j])  # the second is nearest 1j too, but it is taken
-    assert radius == 4.0
+    assert radius == 7.0  # of the second mode's matrix
     pair = np.array([[-1 + 0.2j, -1 - 0.2j, -6.0]] * 2)
     chosen, _ = _nearest(pair, np.array([-0.9 + 0j, -1.1 + 0j]))
     np.testing.assert_array_equal(chosen, [-1 + 0.2j, -1 - 0.2j])

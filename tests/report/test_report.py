@@ -261,13 +261,14 @@ def test_the_aerodynamic_model_and_benchmark_sections_hold_what_the_library_comp
     )
 
 
-def test_the_benchmarks_memoised_in_a_process_are_the_same_files(report_dir, baseline, tmp_path):
+def test_the_benchmarks_memoised_in_a_process_are_the_same_files(report_dir, literature, tmp_path):
     """The benchmark sections are the same for every design, computed once in a process (a
-    comparison's second report, a study's): drawn again from the memo, their figures are the
-    report's to the byte (no date, fixed ids) and their summary is the report's."""
+    comparison's second report, a study's): drawn again from the memo for another design (the
+    literature wing), their figures are the baseline report's to the byte (no date, fixed ids)
+    and their summary is the report's."""
     from aselin.report.aerodynamics import benchmarks_section
 
-    section = benchmarks_section(baseline, tmp_path, SHORTER, lambda _message: None)
+    section = benchmarks_section(literature, tmp_path, SHORTER, lambda _message: None)
     figures = sorted(p.name for p in tmp_path.iterdir())
     assert len(figures) == 6 and all(name.startswith("fig_benchmark_") for name in figures)  # 3 PNG, 3 SVG
     for name in figures:

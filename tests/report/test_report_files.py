@@ -1,5 +1,5 @@
 """Reports as files: compared (the literature design against a stiffer hinge), reproducible (the
-memoised benchmarks; the parts on worker processes), atomic when they fail."""
+parts on worker processes), atomic when they fail."""
 
 from __future__ import annotations
 
