@@ -75,6 +75,16 @@ def test_the_callback_of_any_grid_is_that_grids_damping_and_jacobian(baseline):
     assert grid.zeta.shape == (9,) and grid.speeds[-1] == 80.0
 
 
+def test_the_requirement_is_the_emas_whatever_actuator_the_hinge_flies(baseline):
+    """The EMA's loops are designed for flutter on the EMA-held wing even where the design's
+    hinge.actuator is another (a study of the SHA hinge with the EMA's targets): the same grid."""
+    x = _x(baseline, 80.0)
+    sha = baseline.with_values({"hinge.actuator": "sha"})
+    np.testing.assert_array_equal(
+        damping_on_grid(sha, x, derivatives=False).zeta, damping_on_grid(baseline, x, derivatives=False).zeta
+    )
+
+
 def test_the_least_damping_grid_is_the_sweeps(baseline):
     """Independent of the NLP: zeta_min on the grid changes sign where the tracked sweep of the
     same gains finds flutter (baseline EMA, 77.53 m/s)."""

@@ -15,6 +15,7 @@ from aselin.analysis.flutter import flutter_sweep, sweep_model
 from aselin.analysis.pk import _locate, _nearest, _real_axis, pk_sweep
 from aselin.analysis.static import reversal_speed
 from aselin.design import DesignError
+from aselin.errors import InputError
 from aselin.models.aeroelastic import airspeed_model
 from aselin.models.section import section_matrices
 from aselin.models.structure import structure_airspeed_model
@@ -223,9 +224,32 @@ def test_a_c_of_k_without_a_p_k_solution_is_refused(conner):
         pk_sweep(conner, lift_deficiency=jumping)
 
 
-def test_an_actuator_needs_a_control_surface(binary):
-    with pytest.raises(DesignError, match="control_surface"):
+def test_an_actuator_needs_a_control_surface_and_a_strip_wing(binary, conner):
+    with pytest.raises(
+        DesignError, match=r"^control_surface: missing, expected a table: no surface for the ema to hold$"
+    ):
         pk_sweep(binary.with_values({"aero.model": "theodorsen"}), actuator="ema")
+    with pytest.raises(InputError, match=r"^actuator: got 'ema', expected 'spring': a typical section's flap"):
+        pk_sweep(conner, actuator="ema")
+
+
+def test_at_rest_the_roots_are_the_structures_whatever_c(literature):
+    """At 0 m/s there is no circulation: the roots are those of the model with any C(k), here 0.37."""
+    design = literature.with_values({"aero.model": "theodorsen"})
+    r = pk_sweep(design, [0.0, 10.0])
+    lam = np.linalg.eigvals(structure_airspeed_model(design, lift_deficiency=0.37).state_matrix(0.0))
+    for p in r.eigenvalues[0]:
+        assert np.min(np.abs(lam - p)) <= 1e-10 * np.abs(lam).max()
+
+
+def test_a_crossing_in_the_sweeps_last_step_is_found(literature):
+    """A sweep that ends 0.003 m/s past the k_beta = 1e3 wing's first onset (45.7669 m/s, between its
+    last two speeds) and one that starts 0.007 m/s below it (stable at the start): both find it."""
+    design = literature.with_values({"aero.model": "theodorsen", "control_surface.stiffness_per_span": 1e3})
+    onset = flutter_sweep(design).flutter_speed
+    for speeds in (np.linspace(40.0, onset + 0.003, 5), np.linspace(onset - 0.007, 50.0, 5)):
+        r = pk_sweep(design, speeds, lift_deficiency=lag_function)
+        assert r.unstable_at_start == () and r.flutter_speed == pytest.approx(onset, rel=1e-9)
 
 
 class _Following:
@@ -244,10 +268,13 @@ class _Following:
 START = np.array([complex(-0.3, 1.0)])  # the root at 1 m/s, stable
 
 
-def test_a_crossing_is_found_where_one_step_loses_the_mode():
-    """Followed in one step from 1 to 2 m/s the root is another mode's, stable like it (no sign
-    change): the interval is halved until the mode is followed, and its crossing, 1.3 m/s, found."""
-    speed, root = _locate(_Following(0.6, lambda v: v - 1.3, -5.0), 1.0, 2.0, START, 0)
+@pytest.mark.parametrize("sign", [1.0, -1.0])  # an onset, and a recovery (unstable at 1 m/s)
+def test_a_crossing_is_found_where_one_step_loses_the_mode(sign):
+    """Followed in one step from 1 to 2 m/s the root is another mode's, on the same side of the axis
+    (no sign change): the interval is halved until the mode is followed, and its crossing, 1.3 m/s,
+    found."""
+    following = _Following(0.6, lambda v: sign * (v - 1.3), sign * -5.0)
+    speed, root = _locate(following, 1.0, 2.0, np.array([complex(sign * -0.3, 1.0)]), 0)
     assert speed == pytest.approx(1.3, rel=1e-12) and abs(root.real) < 1e-9
 
 
@@ -282,6 +309,12 @@ def test_each_mode_takes_its_own_nearest_root():
     assert chosen[0] == -1 - 0.2j  # the conjugate of the upper root, not the lower root -0.5 - 2j
     chosen, _ = _nearest(np.array([[2 - 0.1j, -1 + 0.5j]]), np.array([2 + 0.1j]))
     assert chosen[0] == -1 + 0.5j  # the nearest, 2 - 0.1j, is in the other half-plane
+    chosen, _ = _nearest(np.array([[-1 - 0.02j, -1 + 0.5j]]), np.array([-1 - 0.01j]))
+    assert chosen[0] == -1 - 0.5j  # below the axis: conj(-1 - 0.02j) is above it, though nearer
+    chosen, _ = _nearest(np.array([[-1.0, -3 + 2j]]), np.array([-1 - 0.01j]))
+    assert chosen[0] == -1.0  # a pair's lower root that turned real takes the real root
+    chosen, _ = _nearest(np.array([[-1.0, -3.0]] * 2, dtype=complex), np.array([-1.0 + 0j, -1.01 + 0j]))
+    np.testing.assert_array_equal(chosen, [-1.0, -3.0])  # two real modes near one real root: the next one
 
 
 def test_round_off_imaginary_parts_are_put_on_the_real_axis_row_by_row():
@@ -290,3 +323,14 @@ def test_round_off_imaginary_parts_are_put_on_the_real_axis_row_by_row():
     np.testing.assert_array_equal(out[0], [3.0, 1j])  # 1e-11 of a row whose largest root is 3
     np.testing.assert_array_equal(out[1], [1e-11 + 1e-11j, 2e-11])  # a row of tiny roots keeps its own scale
     assert out.dtype == complex
+
+
+def test_flutter_past_divergence_is_found_by_both_methods(literature):
+    """An aft elastic axis (0.55 c): the wing diverges at 153 m/s, a real root through zero (left to
+    the steady model), and two modes flutter past it, at 190 and 195 m/s: p-k with the lag states'
+    C(k) finds both, as the state space does."""
+    design = literature.with_values({"aero.model": "theodorsen", "wing.elastic_axis": 0.55})
+    pk = pk_sweep(design, lift_deficiency=lag_function)
+    state_space = flutter_sweep(design)
+    _same_crossings(pk, state_space)
+    assert len(pk.crossings) == 2 and pk.divergence_speed < pk.crossings[0].speed
