@@ -5,13 +5,14 @@ orbits of the shipped designs against long simulations started on them."""
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from aselin.models.airspeed import AirspeedModel
 from aselin.sim.freeplay import GAP, _Pieces
-from aselin.sim.orbits import _Flow, _newton, _orbit
+from aselin.sim.orbits import _bifurcations, _Flow, _newton, _orbit
 
 # The oscillator: y'' = a y' in the gap |y| < delta (negative damping, no spring: energy fed in),
 # y'' + c y' + k (y -+ delta) = 0 in contact beyond +-delta. Entering contact at +delta with speed
@@ -221,3 +222,27 @@ def test_the_floquet_multipliers_of_a_linear_systems_orbit_are_exp_lambda_t():
     assert orbit.trivial_multiplier == pytest.approx(1.0, abs=1e-9)
     assert sorted(orbit.multipliers.real) == pytest.approx([math.exp(-SIGMA * period), 1.0], rel=1e-8)
     assert np.abs(orbit.multipliers.imag).max() < 1e-8
+
+
+def _branch_orbit(speed: float, amplitude_ratio: float, *multipliers: complex) -> SimpleNamespace:
+    """What the bifurcation search reads of an orbit."""
+    return SimpleNamespace(speed=speed, amplitude_ratio=amplitude_ratio, multipliers=np.array(multipliers, complex))
+
+
+def test_folds_and_period_doublings_are_where_the_branch_says():
+    """Along a branch: a period doubling where one real multiplier passes -1 (between 10 and 10.5
+    m/s, at the amplitudes' mean); a fold where the speed turns back with a multiplier near +1 there
+    (12 m/s, its amplitude); none where a multiplier is near 1 with no turn (10 m/s), where the speed
+    turns with none near 1 (a corrector's jump, 11.5 m/s), nor where real multipliers below -1 become
+    a complex pair or come from one (12.5, 13 m/s); listed by speed, not by kind."""
+    branch = (
+        _branch_orbit(10.0, 1.5, 0.9, -0.95),
+        _branch_orbit(10.5, 1.7, 0.5, -1.05),  # one real multiplier through -1
+        _branch_orbit(11.0, 1.8, 0.5, -1.1),
+        _branch_orbit(12.0, 2.0, 0.95, -1.1),  # the fold
+        _branch_orbit(11.5, 2.3, 0.5, -1.1),  # turns again: no multiplier near 1
+        _branch_orbit(12.5, 2.6, 0.5, -1.2 + 0.1j, -1.2 - 0.1j),
+        _branch_orbit(13.0, 2.8, 0.5, -1.3, -1.1),
+    )
+    found = [(b.kind, b.speed, b.amplitude_ratio) for b in _bifurcations(branch)]
+    assert found == [("period-doubling", 10.25, pytest.approx(1.6)), ("fold", 12.0, 2.0)]
