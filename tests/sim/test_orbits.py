@@ -4,6 +4,7 @@ orbits of the shipped designs against long simulations started on them."""
 
 from __future__ import annotations
 
+import json
 import math
 from types import SimpleNamespace
 
@@ -166,6 +167,25 @@ def test_the_baselines_exact_cycles_are_where_long_simulations_from_them_stay(ba
     assert again.lco.frequency_hz == pytest.approx(orbit.frequency_hz, rel=5e-3)
 
 
+def _assert_json_holds_the_orbits(result, limits: bool) -> None:
+    """``aselin lco --method exact --json``: each orbit a point with its own numbers (A in degrees
+    by the half-gap, 0.15 deg), the bifurcations as found, and whether the limits were applied."""
+    data = json.loads(json.dumps(result.to_json()))
+    assert data["limits_applied"] is limits
+    found = [(b.speed, b.kind, b.amplitude_ratio) for b in result.bifurcations]
+    assert [(b["speed"], b["kind"], b["amplitude_ratio"]) for b in data["bifurcations"]] == found
+    orbits = {(o.speed, o.amplitude_ratio): o for o in result.orbits}
+    points = [p for p in data["points"] if p["amplitude_ratio"] is not None]
+    assert len(points) == len(orbits) > 0
+    for p in points:
+        o = orbits[(p["speed"], p["amplitude_ratio"])]
+        assert p["amplitude_deg"] == pytest.approx(0.15 * o.amplitude_ratio, rel=1e-12)
+        assert (p["frequency_hz"], p["stable"], p["floquet_max"], p["period_s"]) == (
+            o.frequency_hz, o.stable, o.floquet_max, o.period_s
+        )  # fmt: skip
+        assert p["linearly_unstable"] == (o.speed in result.df.unstable_speeds)
+
+
 def test_the_emas_limits_bound_a_stable_cycle_past_linear_flutter(baseline):
     """Continued past the linear flutter speed (77.5 m/s), the EMA's 5.5 Hz branch holds stable
     orbits 10 % above it only with its current and speed limits (there: a simulation from it stays,
@@ -178,6 +198,7 @@ def test_the_emas_limits_bound_a_stable_cycle_past_linear_flutter(baseline):
     found = {}
     for limits in (True, False):
         result = exact_lco_analysis(design, actuator="ema", saturate=limits)
+        _assert_json_holds_the_orbits(result, limits)
         flutter = result.df.linear_flutter_speed
         found[limits] = [o for b in result.continued for o in b.orbits if o.stable and o.speed > flutter]
     assert max(o.speed for o in found[False]) < 1.005 * flutter  # large cycles that crowd to linear flutter
