@@ -464,7 +464,8 @@ def _best_speed_bandwidth(problem: LoopProblem, ema: Ema, load_inertia: float) -
     first of the rigid-body guesses: two starts instead of all six make an infeasible probe (each
     start run to IPOPT's verdict) about 3 times cheaper. A feasible probe that both miss lowers
     the estimate. The answer is then solved again as the design itself is (every first guess),
-    and lowered by 2 % steps until that succeeds: a target set to it is met."""
+    and lowered by 2 % steps until that succeeds (ten at most, then the first bandwidth): a target
+    set to it is met."""
     first, high = 1.5 * problem.targets.position_bandwidth_hz, problem.targets.speed_bandwidth_hz
     if first >= high:
         return None
@@ -478,16 +479,19 @@ def _best_speed_bandwidth(problem: LoopProblem, ema: Ema, load_inertia: float) -
         starts = [z + np.array([r, 2 * r, 0.0, r, 0.0]), problem.starts(ema, load_inertia, 2 * np.pi * mid)[0]]
         found, _, _, ok = _solve(problem, ema, load_inertia, mid, starts=starts)
         low, high, z = (mid, high, found) if ok else (low, mid, z)
-    while low > first and not _solve(problem, ema, load_inertia, low)[3]:
-        low = max(first, low / 1.02)
-    return low
+    for _ in range(10):  # at most 20 % lower; else the first, which every first guess met
+        if low <= first or _solve(problem, ema, load_inertia, low)[3]:
+            return low
+        low /= 1.02
+    return first
 
 
 def _rounded_down(x: float, digits: int = 3) -> float:
     """``x`` > 0 rounded down to ``digits`` significant digits (a best achievable value quoted to
     the user stays achievable)."""
     scale = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
-    return math.floor(x / scale * (1 + 1e-12)) * scale
+    down = math.floor(x / scale * (1 + 1e-12)) * scale  # 32.04 / 0.1 is 320.39999...
+    return down - scale if down > x else down
 
 
 @dataclass(frozen=True)

@@ -211,7 +211,7 @@ def pk_sweep(
     for k, p in zip(*np.nonzero(unstable[1:] != unstable[:-1]), strict=True):
         if lam[k, p].imag == 0 or lam[k + 1, p].imag == 0:
             continue  # a real root through zero: divergence, from the steady model below
-        speed, root = _locate(pk, float(fine[k]), float(fine[k + 1]), lam[k], p)
+        speed, root = _locate(pk, float(fine[k]), float(fine[k + 1]), lam[k], p, radius=float(radii[k]))
         crossings.append(
             Crossing(speed, abs(root.imag) / (2 * np.pi), int(p), "onset" if unstable[k + 1, p] else "recovery")
         )
@@ -242,34 +242,41 @@ def _labels(model: AirspeedModel, eig: tuple[np.ndarray, np.ndarray], modes: np.
     return tuple(groups[i] for i in shares.argmax(axis=0))
 
 
-def _locate(pk: _Pk, v0: float, v1: float, start: np.ndarray, mode: int) -> tuple[float, complex]:
-    """The speed in [v0, v1] where the p-k root of ``mode`` (from its roots ``start`` at v0) has a
-    zero real part, and the root there. Where one step from v0 finds no zero (the root at v1 is
-    within the neutral band, or followed in one step it is another mode's), the interval is halved;
-    a sign change that is a jump to another mode's root, not a zero, is refused (DesignError)."""
+def _locate(pk: _Pk, v0: float, v1: float, start: np.ndarray, mode: int, *, radius: float) -> tuple[float, complex]:
+    """The speed in [v0, v1] where the p-k root of ``mode`` (from its roots ``start`` at v0, of a
+    matrix of spectral radius ``radius``) crosses the axis, or, where a root within the neutral
+    band makes no sign change, leaves or enters the band (as the sweep's stability flags say);
+    and the root there (on the axis to round-off). Where one step from v0
+    finds no such change (followed in one step the root is another mode's), the interval is halved;
+    a change that is a jump to another mode's root, not a crossing, is refused (DesignError)."""
 
-    def root(speed: float) -> complex:
-        return complex(pk.roots(speed, start)[0][mode]) if speed > v0 else complex(start[mode])
+    def edge(speed: float) -> tuple[complex, float]:  # the root, and its real part past the band's edge
+        lam, rho = pk.roots(speed, start) if speed > v0 else (start, radius)
+        p = complex(lam[mode])
+        return p, p.real - float(neutral_band(np.array(p), rho))
 
     def on_axis(p: complex) -> bool:
         return abs(p.real) <= ON_AXIS * abs(p)
 
-    try:
-        speed = float(brentq(lambda s: root(s).real, v0, v1, xtol=1e-12, rtol=RTOL))
-    except ValueError:  # no sign change over the step
-        speed = None
-    if speed is not None and on_axis(found := root(speed)):
+    speed = None
+    # Re p through zero, as the state-space sweep finds it; else (a root within the band at an
+    # end) through the band's edge; else no change over the step
+    for change in (lambda s: edge(s)[0].real, lambda s: edge(s)[1]):
+        try:
+            speed = float(brentq(change, v0, v1, xtol=1e-12, rtol=RTOL))
+            break
+        except ValueError:
+            continue
+    if speed is not None and on_axis(found := edge(speed)[0]):
         return speed, found
     if v1 - v0 <= 1e-9 * max(v1, 1.0):
-        if on_axis(end := root(v1)):
-            return v1, end
         raise DesignError(
             "sweep",
             f"the p-k root of mode {mode} jumps to another mode's near {v1:g} m/s instead of crossing the axis: "
             "a finer sweep (sweep.n), or --method state-space",
         )
     middle = 0.5 * (v0 + v1)
-    left = pk.roots(middle, start)[0]
-    if (left[mode].real > 0) == (start[mode].real > 0):
-        return _locate(pk, middle, v1, left, mode)
-    return _locate(pk, v0, middle, start, mode)
+    left, rho = pk.roots(middle, start)
+    if (edge(v0)[1] > 0) == (left[mode].real > float(neutral_band(left[mode], rho))):
+        return _locate(pk, middle, v1, left, mode, radius=rho)
+    return _locate(pk, v0, middle, start, mode, radius=radius)

@@ -187,6 +187,17 @@ def test_p_k_with_the_lag_states_c_of_k_is_the_state_space_sweep_on_every_hinge(
         assert pk.mode_labels == state_space.mode_labels[: pk.n_modes]
 
 
+def test_the_emas_p_k_sweep_is_the_same_whatever_actuator_the_hinge_flies(baseline):
+    """A design whose hinge.actuator is the SHA swept with the EMA named: the EMA's loops (its designed
+    gains) hold the surface, as on the EMA-hinged design."""
+    design = baseline.with_values({"aero.model": "theodorsen"})
+    sha = design.with_values({"hinge.actuator": "sha"})
+    _same_crossings(
+        pk_sweep(sha, actuator="ema", lift_deficiency=lag_function),
+        pk_sweep(design, actuator="ema", lift_deficiency=lag_function),
+    )
+
+
 def test_a_coarse_grid_is_followed_on_the_fine_one(literature):
     """Given 8 speeds, the sweep reports those 8, its roots at them are the default grid's roots
     there to 1e-9 (followed on TRACKING_POINTS speeds in between, not jumped), and its crossings are
@@ -274,7 +285,7 @@ def test_a_crossing_is_found_where_one_step_loses_the_mode(sign):
     (no sign change): the interval is halved until the mode is followed, and its crossing, 1.3 m/s,
     found."""
     following = _Following(0.6, lambda v: sign * (v - 1.3), sign * -5.0)
-    speed, root = _locate(following, 1.0, 2.0, np.array([complex(sign * -0.3, 1.0)]), 0)
+    speed, root = _locate(following, 1.0, 2.0, np.array([complex(sign * -0.3, 1.0)]), 0, radius=1.0)
     assert speed == pytest.approx(1.3, rel=1e-12) and abs(root.real) < 1e-9
 
 
@@ -284,14 +295,16 @@ def test_a_jump_to_another_modes_root_is_not_a_crossing(lost):
     unstable (the sign change is then a jump, where the root-finding would stop): refused, never a
     crossing at a root off the axis."""
     with pytest.raises(DesignError, match=r"sweep: the p-k root of mode 0 jumps to another mode's near 2 m/s"):
-        _locate(_Following(0.6, lambda v: -0.3, lost), 1.0, 2.0, START, 0)
+        _locate(_Following(0.6, lambda v: -0.3, lost), 1.0, 2.0, START, 0, radius=1.0)
 
 
-def test_a_root_within_the_neutral_band_at_the_step_end_is_its_crossing():
-    """The step's end root is on the axis to round-off (+1e-12, unstable only past the neutral
-    band): no sign change to root-find, so the crossing is that end."""
-    speed, root = _locate(_Following(2.0, lambda v: -0.3 if v < 2.0 else 1e-12, -5.0), 1.0, 2.0, START, 0)
-    assert speed == 2.0 and root == complex(1e-12, 2.0)
+def test_a_root_within_the_neutral_band_at_the_step_start_crosses_at_its_edge():
+    """At 1 m/s the root is on the axis to round-off (+1e-12, within the neutral band: stable, as
+    the sweep's flags say), at 2 m/s clearly unstable: no sign change of Re p over the step, but the
+    flags changed, so the crossing is where the root leaves the band, just above 1 m/s."""
+    start = np.array([complex(1e-12, 1.0)])
+    speed, root = _locate(_Following(2.0, lambda v: 1e-12 + (v - 1.0), -5.0), 1.0, 2.0, start, 0, radius=1.0)
+    assert speed == pytest.approx(1.0, abs=1e-9) and abs(root.real) < 1e-9
 
 
 def test_each_mode_takes_its_own_nearest_root():

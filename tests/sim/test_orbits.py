@@ -253,13 +253,13 @@ def _branch_orbit(speed: float, amplitude_ratio: float, *multipliers: complex) -
 def test_folds_and_period_doublings_are_where_the_branch_says():
     """Along a branch: a period doubling where one real multiplier passes -1 (between 10 and 10.5
     m/s, at the amplitudes' mean); a fold where the speed turns back with a multiplier near +1 there
-    (12 m/s, its amplitude); none where a multiplier is near 1 with no turn (10 m/s), where the speed
+    (12 m/s, its amplitude); none where a multiplier is near 1 with no turn (10, 11 m/s), where the speed
     turns with none near 1 (a corrector's jump, 11.5 m/s), nor where real multipliers below -1 become
     a complex pair or come from one (12.5, 13 m/s); listed by speed, not by kind."""
     branch = (
         _branch_orbit(10.0, 1.5, 0.9, -0.95),
         _branch_orbit(10.5, 1.7, 0.5, -1.05),  # one real multiplier through -1
-        _branch_orbit(11.0, 1.8, 0.5, -1.1),
+        _branch_orbit(11.0, 1.8, 0.9, -1.1),  # a multiplier near 1, no turn
         _branch_orbit(12.0, 2.0, 0.95, -1.1),  # the fold
         _branch_orbit(11.5, 2.3, 0.5, -1.1),  # turns again: no multiplier near 1
         _branch_orbit(12.5, 2.6, 0.5, -1.2 + 0.1j, -1.2 - 0.1j),
