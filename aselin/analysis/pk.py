@@ -246,9 +246,9 @@ def _locate(pk: _Pk, v0: float, v1: float, start: np.ndarray, mode: int, *, radi
     """The speed in [v0, v1] where the p-k root of ``mode`` (from its roots ``start`` at v0, of a
     matrix of spectral radius ``radius``) crosses the axis, or, where a root within the neutral
     band makes no sign change, leaves or enters the band (as the sweep's stability flags say);
-    and the root there (on the axis to round-off). Where one step from v0
-    finds no such change (followed in one step the root is another mode's), the interval is halved;
-    a change that is a jump to another mode's root, not a crossing, is refused (DesignError)."""
+    and the root there (on the axis to round-off). Where one step from v0 finds no such change
+    (followed in one step the root is another mode's), the interval is halved; a change that is a
+    jump to another mode's root, not a crossing, is refused (DesignError)."""
 
     def edge(speed: float) -> tuple[complex, float]:  # the root, and its real part past the band's edge
         lam, rho = pk.roots(speed, start) if speed > v0 else (start, radius)
