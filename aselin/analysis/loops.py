@@ -480,18 +480,24 @@ def _best_speed_bandwidth(problem: LoopProblem, ema: Ema, load_inertia: float) -
         found, _, _, ok = _solve(problem, ema, load_inertia, mid, starts=starts)
         low, high, z = (mid, high, found) if ok else (low, mid, z)
     for _ in range(10):  # at most 20 % lower; else the first, which every first guess met
-        if low <= first or _solve(problem, ema, load_inertia, low)[3]:
+        if low <= first:
+            return first
+        if _solve(problem, ema, load_inertia, low)[3]:
             return low
         low /= 1.02
     return first
 
 
-def _rounded_down(x: float, digits: int = 3) -> float:
-    """``x`` > 0 rounded down to ``digits`` significant digits (a best achievable value quoted to
-    the user stays achievable)."""
-    scale = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
-    down = math.floor(x / scale * (1 + 1e-12)) * scale  # 32.04 / 0.1 is 320.39999...
-    return down - scale if down > x else down
+def _rounded_down(x: float, step: float) -> float:
+    """``x`` rounded down to a multiple of ``step`` (a best achievable value quoted to the user
+    stays achievable)."""
+    down = math.floor(x / step * (1 + 1e-12)) * step  # 32.04 / 0.1 is 320.39999...
+    return down - step if down > x else down
+
+
+def _three_digits(x: float) -> float:
+    """``x`` > 0 rounded down to 3 significant digits."""
+    return _rounded_down(x, 10.0 ** (math.floor(math.log10(x)) - 2))
 
 
 @dataclass(frozen=True)
@@ -532,7 +538,7 @@ def _design(bench: _Bench, fastest: bool = False) -> LoopDesign:
     if not ok:
         best = _best_speed_bandwidth(problem, ema, load_inertia)
         if best is None or best < targets.speed_bandwidth_hz:
-            achievable = "none above the position loop's" if best is None else f"about {_rounded_down(best):.3g} Hz"
+            achievable = "none above the position loop's" if best is None else f"about {_three_digits(best):.3g} Hz"
             raise DesignError(
                 "ema.targets.speed_bandwidth_hz",
                 f"got {targets.speed_bandwidth_hz}, cannot be met with phase margin >= {targets.phase_margin_deg} deg "
@@ -625,7 +631,7 @@ def _flutter_design(problem: LoopProblem, bench: _Bench, z: np.ndarray) -> tuple
     if not found or best[5] < required:
         damped = f", every mode damped >= {t.min_damping}" if t.min_damping > 0 else ""
         best_text = (
-            f"the best flutter speed achievable is about {math.floor(best[5] * 10) / 10:.1f} m/s"
+            f"the best flutter speed achievable is about {_rounded_down(best[5], 0.1):.1f} m/s"
             if found
             else f"no gains were found that meet them with every mode so damped (IPOPT: {status})"
         )

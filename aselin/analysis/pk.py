@@ -242,6 +242,12 @@ def _labels(model: AirspeedModel, eig: tuple[np.ndarray, np.ndarray], modes: np.
     return tuple(groups[i] for i in shares.argmax(axis=0))
 
 
+def _past_band(p: complex, radius: float) -> float:
+    """How far the root ``p`` (of a matrix of spectral radius ``radius``) is right of the neutral
+    band's edge: > 0 where the sweep flags it unstable."""
+    return p.real - float(neutral_band(np.array(p), radius))
+
+
 def _locate(pk: _Pk, v0: float, v1: float, start: np.ndarray, mode: int, *, radius: float) -> tuple[float, complex]:
     """The speed in [v0, v1] where the p-k root of ``mode`` (from its roots ``start`` at v0, of a
     matrix of spectral radius ``radius``) crosses the axis, or, where a root within the neutral
@@ -253,7 +259,7 @@ def _locate(pk: _Pk, v0: float, v1: float, start: np.ndarray, mode: int, *, radi
     def edge(speed: float) -> tuple[complex, float]:  # the root, and its real part past the band's edge
         lam, rho = pk.roots(speed, start) if speed > v0 else (start, radius)
         p = complex(lam[mode])
-        return p, p.real - float(neutral_band(np.array(p), rho))
+        return p, _past_band(p, rho)
 
     def on_axis(p: complex) -> bool:
         return abs(p.real) <= ON_AXIS * abs(p)
@@ -277,6 +283,6 @@ def _locate(pk: _Pk, v0: float, v1: float, start: np.ndarray, mode: int, *, radi
         )
     middle = 0.5 * (v0 + v1)
     left, rho = pk.roots(middle, start)
-    if (edge(v0)[1] > 0) == (left[mode].real > float(neutral_band(left[mode], rho))):
+    if (edge(v0)[1] > 0) == (_past_band(complex(left[mode]), rho) > 0):
         return _locate(pk, middle, v1, left, mode, radius=rho)
     return _locate(pk, v0, middle, start, mode, radius=radius)
