@@ -266,9 +266,11 @@ def test_the_benchmarks_memoised_in_a_process_are_the_same_files(report_dir, lit
     comparison's second report, a study's): drawn again from the memo for another design (the
     literature wing), their figures are the baseline report's to the byte (no date, fixed ids)
     and their summary is the report's."""
-    from aselin.report.aerodynamics import benchmarks_section
+    from aselin.report.aerodynamics import _benchmark_sweeps, _conner_survey, benchmarks_section
 
+    misses = _benchmark_sweeps.cache_info().misses, _conner_survey.cache_info().misses
     section = benchmarks_section(literature, tmp_path, SHORTER, lambda _message: None)
+    assert (_benchmark_sweeps.cache_info().misses, _conner_survey.cache_info().misses) == misses  # from the memo
     figures = sorted(p.name for p in tmp_path.iterdir())
     assert len(figures) == 6 and all(name.startswith("fig_benchmark_") for name in figures)  # 3 PNG, 3 SVG
     for name in figures:
