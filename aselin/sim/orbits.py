@@ -381,6 +381,7 @@ def orbit_from_df(design: Design, point, *, actuator: str | None = None, saturat
 MAX_BRANCH_POINTS = 120  # points of a continued branch, both ways: a bound on its work
 MAX_AMPLITUDE_RATIO = 60.0  # a branch is followed while its cycle stays below this many half-gaps
 CORRECTOR_STEPS = 8
+MAX_STRETCH = 1.5  # a corrected point this many arclength steps from the last has jumped to another branch
 BIFURCATION_MULTIPLIER = 0.15  # how near +1 (fold) or -1 (period doubling) a multiplier must be at one
 
 
@@ -506,7 +507,8 @@ def continue_branch(
         stop = "the point limit"
         while len(points) < MAX_BRANCH_POINTS // 2:
             found = c.correct(y + ds * t, t, period)
-            if found is None:
+            if found is None or np.linalg.norm(found[0] - y) > MAX_STRETCH * ds:  # failed, or jumped
+                # (the corrected point is ds from the last along t, and near it across t on this branch)
                 ds *= 0.5
                 if ds < step / 32:
                     stop = "the corrector failed (a switching sequence that changes, or sliding)"

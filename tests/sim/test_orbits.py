@@ -10,10 +10,11 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+import scipy.optimize
 
 from aselin.models.airspeed import AirspeedModel
 from aselin.sim.freeplay import GAP, _Pieces
-from aselin.sim.orbits import _bifurcations, _Flow, _newton, _orbit
+from aselin.sim.orbits import Bifurcation, Branch, OrbitError, _bifurcations, _Flow, _newton, _orbit, exact_lco_analysis
 
 # The oscillator: y'' = a y' in the gap |y| < delta (negative damping, no spring: energy fed in),
 # y'' + c y' + k (y -+ delta) = 0 in contact beyond +-delta. Entering contact at +delta with speed
@@ -267,3 +268,124 @@ def test_folds_and_period_doublings_are_where_the_branch_says():
     )
     found = [(b.kind, b.speed, b.amplitude_ratio) for b in _bifurcations(branch)]
     assert found == [("period-doubling", 10.25, pytest.approx(1.6)), ("fold", 12.0, 2.0)]
+
+
+def test_the_stable_branch_turns_at_a_fold_onto_the_unstable_one_which_grazes_the_gap(conner):
+    """Conner's stable 11.4 Hz cycle continued from 20 m/s over 8-23 m/s: where it passes 19-21 m/s
+    it is the orbit Newton finds at those speeds (a second method, to 2e-3 by linear interpolation
+    between its points); it turns at a fold (10.9 m/s, the branch's lowest speed) onto the unstable
+    branch, which it follows (never jumping back to the stable one) while the cycle shrinks to the
+    gap: at A/delta -> 1 the motion stays in the gap, the free-flap linear model's neutral
+    oscillation, so the branch ends at that model's flutter speed and frequency (found here from
+    its eigenvalues, 13.853 m/s and 8.949 Hz)."""
+    from aselin.analysis.loops import drive_gains
+    from aselin.models.ase import ase_airspeed_model
+    from aselin.sim.orbits import continue_branch
+
+    fixed = [o for o in exact_lco_analysis(conner, speeds=[19.0, 20.0, 21.0], continuation=False).orbits if o.stable]
+    start = next(o for o in fixed if o.speed == 20.0)
+    branch = continue_branch(conner, start, (8.0, 23.0), step=0.5)
+    stable = sorted((o for o in branch.orbits if o.stable), key=lambda o: o.speed)
+    for o in fixed:
+        along = np.interp(o.speed, [s.speed for s in stable], [s.amplitude_ratio for s in stable])
+        assert along == pytest.approx(o.amplitude_ratio, rel=2e-3)
+    (fold,) = branch.bifurcations
+    assert fold.kind == "fold" and fold.speed == min(branch.speeds) == pytest.approx(10.89, abs=0.01)
+    k = list(branch.speeds).index(fold.speed)
+    past = branch.orbits[k + 1 :] if k > branch.orbits.index(start) else branch.orbits[:k][::-1]  # from the fold on
+    assert not any(o.stable for o in past) and all(o.amplitude_ratio < fold.amplitude_ratio for o in past)
+    amplitudes = [o.amplitude_ratio for o in past]
+    assert amplitudes == sorted(amplitudes, reverse=True) and amplitudes[-1] < 1.001
+    free = ase_airspeed_model(conner, "spring", gains=drive_gains(conner, "spring"), contact=0.0)
+
+    def damping(speed: float) -> float:  # the free-flap model's 7-11 Hz pair
+        lam = np.linalg.eigvals(free.state_matrix(speed))
+        return float(lam[(lam.imag > 2 * np.pi * 7) & (lam.imag < 2 * np.pi * 11)].real.max())
+
+    grazing = scipy.optimize.brentq(damping, 12.0, 15.0, xtol=1e-9)
+    lam = np.linalg.eigvals(free.state_matrix(grazing))
+    assert past[-1].speed == pytest.approx(grazing, rel=1e-3)
+    assert past[-1].frequency_hz == pytest.approx(np.abs(lam[np.argmin(np.abs(lam.real))].imag) / (2 * np.pi), rel=1e-3)
+    one_way, other = branch.stop.split("; ")
+    assert one_way.startswith("one way: the corrector failed") and other.startswith("the other: the speed range's end")
+
+
+def test_each_speeds_exact_cycles_are_the_df_cycles_they_were_seeded_from(conner):
+    """Conner's section at 19, 20 and 21 m/s: at each speed the DF's two cycles (5.6 and 11.5 Hz)
+    lead to two distinct exact orbits (a second method: frequencies within 1 %), each marked
+    predicted_by_df in its JSON; the first speed's come from the DF seeds alone, the later ones are
+    continued and matched to their DF cycle. The 11.5 Hz cycle is stable, its amplitude within the
+    3 % that matches a continued orbit to its DF cycle (measured 2.4 %); the 5.6 Hz one is unstable
+    (the DF calls it stable and puts it 9-10 % too small: the first harmonic is poor there, and the
+    exact multipliers decide); each mode's orbits form one branch across the speeds."""
+    result = exact_lco_analysis(conner, speeds=[19.0, 20.0, 21.0], continuation=False)
+    assert [o.speed for o in result.orbits] == [19.0, 19.0, 20.0, 20.0, 21.0, 21.0]
+    assert result.predicted == (True,) * 6
+    for o in result.orbits:
+        (point,) = [
+            p
+            for p in result.df.points
+            if p.speed == o.speed and p.frequency_hz == pytest.approx(o.frequency_hz, rel=0.01)
+        ]
+        assert point.stable and o.stable == (o.frequency_hz > 10)
+        if o.stable:
+            assert point.amplitude_ratio == pytest.approx(o.amplitude_ratio, rel=0.03)
+    assert result.branches == ((0, 2, 4), (1, 3, 5))
+    data = json.loads(json.dumps(result.to_json()))
+    assert [p["predicted_by_df"] for p in data["points"]] == [True] * 6
+    assert data["bifurcations"] == [] and data["limits_applied"] is False
+
+
+def test_a_survey_adds_the_stable_cycle_the_df_misses_once(conner):
+    """Conner's section at 11.84 m/s: the DF's seeds lead to three unstable orbits only; of
+    simulations from 8, 2 and 4 half-gaps (20 s each), the first has not settled, the other two
+    settle on one stable 5.06 Hz cycle, which the survey adds once: the exact orbit where they
+    settle (its amplitude within 0.5 % of theirs), where a 100-period simulation from it stays."""
+    from aselin.sim.freeplay import simulate_freeplay
+    from aselin.sim.orbits import survey_cycles
+
+    survey = survey_cycles(conner, [11.841863], starts=(8.0, 2.0, 4.0), t_end=20.0, continuation=False)
+    assert list(survey.exact.df.speeds) == [11.841863] and survey.starts == (8.0, 2.0, 4.0)
+    assert len(survey.exact.orbits) == 3 and not any(o.stable for o in survey.exact.orbits)
+    (orbit,) = survey.simulated
+    assert orbit.stable and orbit.frequency_hz == pytest.approx(5.06, abs=0.01)
+    assert survey.orbits == tuple(sorted((*survey.exact.orbits, orbit), key=lambda o: o.amplitude_ratio))
+    for start in survey.starts:
+        run = simulate_freeplay(conner, 11.841863, beta0=start * conner.freeplay.half_gap, t_end=20.0)
+        assert run.lco.settled == (start != 8.0)
+        assert run.lco.amplitude_ratio == pytest.approx(orbit.amplitude_ratio, rel=5e-3)  # near it at 8 too
+    again = simulate_freeplay(conner, orbit.speed, t_end=100 * orbit.period_s, dt=orbit.period_s / 200,
+                              initial_state=orbit.state)  # fmt: skip
+    assert again.lco.settled and again.lco.amplitude_ratio == pytest.approx(orbit.amplitude_ratio, rel=5e-3)
+
+
+def test_each_bifurcation_is_listed_once_by_speed(monkeypatch):
+    """The bifurcations of every continued branch: one found on two branches (the same kind within
+    0.5 % in speed) listed once, by speed; a branch whose continuation fails is left out; each
+    branch is continued over the analysed speeds from its first orbit."""
+    from aselin.sim import orbits
+
+    def found(speed: float, kind: str) -> Bifurcation:
+        return Bifurcation(speed, kind, 2.0)
+
+    on = {
+        0: (found(15.0, "period-doubling"), found(12.0, "fold")),
+        2: (found(12.03, "fold"), found(11.0, "period-doubling"), found(13.0, "fold"), found(12.02, "period-doubling")),
+    }
+    calls = []
+
+    def continued(design, start, speed_range, *, actuator, saturate, step):
+        calls.append((start, speed_range, actuator, saturate, step))
+        if start not in on:
+            raise OrbitError("orbit", "lost")
+        return Branch((), on[start], "")
+
+    monkeypatch.setattr(orbits, "continue_branch", continued)
+    monkeypatch.setattr(orbits, "link_branches", lambda _orbits, _speeds: ((0, 1), (2,), (3,)))
+    df = SimpleNamespace(speeds=np.array([10.0, 14.0, 13.0]))
+    branches, bifurcations = orbits._continued(None, "ema", True, df, (0, 1, 2, 3))
+    assert [b.bifurcations for b in branches] == [on[0], on[2]]
+    assert [(b.speed, b.kind) for b in bifurcations] == [
+        (11.0, "period-doubling"), (12.0, "fold"), (12.02, "period-doubling"), (13.0, "fold"), (15.0, "period-doubling")
+    ]  # fmt: skip
+    assert calls == [(k, (10.0, 14.0), "ema", True, pytest.approx(4 / 30)) for k in (0, 2, 3)]
