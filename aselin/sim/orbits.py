@@ -158,10 +158,11 @@ class _Flow:
             step = scipy.linalg.expm(m * self.step)
             powers = np.empty((CHUNK, *step.shape))
             powers[0], done = step, 1
-            while done < CHUNK:  # by doubling: exp(M h)^(k + j) = exp(M h)^k exp(M h)^j, j = 1..k at once
-                more = min(done, CHUNK - done)
-                np.matmul(powers[done - 1], powers[:more], out=powers[done : done + more])
-                done += more
+            with np.errstate(over="ignore", invalid="ignore"):  # a motion that overflows: trip says so
+                while done < CHUNK:  # by doubling: exp(M h)^(k + j) = exp(M h)^k exp(M h)^j, j = 1..k at once
+                    more = min(done, CHUNK - done)
+                    np.matmul(powers[done - 1], powers[:more], out=powers[done : done + more])
+                    done += more
             self._chunks[region] = (m, powers)
         return self._chunks[region]
 
@@ -170,9 +171,10 @@ class _Flow:
         surface), or None (and then the state CHUNK steps on is the chunk's last point); and the
         chunk's points before it."""
         m, powers = self._powers(region)
-        path = powers @ z  # (CHUNK, N)
         found, f_all, edges, sides = self.propagator(1.0).watched(region)
-        h = sides * (path @ f_all.T - edges)  # < 0 past a surface
+        with np.errstate(over="ignore", invalid="ignore"):  # non-finite points cross nothing: trip stops there
+            path = powers @ z  # (CHUNK, N)
+            h = sides * (path @ f_all.T - edges)  # < 0 past a surface
         past = h < 0
         if not past.any():
             return None, path
@@ -217,8 +219,9 @@ class _Flow:
             record.append(path)
             _, powers = self._powers(region)
             if switch is None:
-                z, t = powers[-1] @ z, t + CHUNK * self.step
-                phi = powers[-1][:n, :n] @ phi
+                with np.errstate(over="ignore", invalid="ignore"):  # checked just below
+                    z, t = powers[-1] @ z, t + CHUNK * self.step
+                    phi = powers[-1][:n, :n] @ phi
                 immediate = 0
                 if not np.all(np.isfinite(z)) or not np.all(np.isfinite(phi)):
                     raise OrbitError("orbit", f"the motion grows without bound at {self.speed:g} m/s")

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 
 import casadi as ca
 import control
+import hypothesis
+import hypothesis.strategies as st
 import numpy as np
 import pytest
 
@@ -67,8 +70,9 @@ def test_casadi_gradients_match_finite_differences(baseline):
     assert np.all(np.abs(jac - fd) <= 1e-5 * np.abs(jac) + roundoff)
 
 
-@pytest.mark.slow
 def test_infeasible_target_names_it_and_the_best_achievable():
+    """Not marked slow (30-45 s): the only test of the best achievable bandwidth's search, which the
+    mutation run must reach."""
     # A speed loop faster than the drive-train antiresonance (~35 Hz) cannot have its first -3 dB
     # crossing there with 45 deg of phase margin.
     design = load_design(BASELINE, {"ema.targets.speed_bandwidth_hz": 60.0})
@@ -214,3 +218,31 @@ def test_designed_ema_does_not_lag_above_its_passivity_frequency(baseline):
     assert phase.min() >= -0.05  # [deg]
     below = dynamic_stiffness(baseline, ("ema",), np.linspace(0.5, 0.8 * f_pass, 50)).phase_deg("ema")
     assert below.min() < -1.0
+
+
+@hypothesis.settings(max_examples=300, deadline=None)
+@hypothesis.given(
+    x=st.floats(min_value=1e-3, max_value=1e4, allow_nan=False),
+    step=st.sampled_from([0.01, 0.1, 1.0, 10.0]),
+)
+def test_a_quoted_best_value_is_rounded_down_never_up(x, step):
+    """The best achievable value an infeasible target quotes is never above what was achieved: x
+    rounded down to a multiple of the step (within one step of it, a step less only where x is
+    itself a multiple to round-off), and to three significant digits the same way."""
+    from aselin.analysis.loops import _rounded_down, _three_digits
+
+    down = _rounded_down(x, step)
+    assert x - step * (1 + 1e-9) <= down <= x
+    assert down / step == pytest.approx(round(down / step), abs=1e-6)
+    digits = _three_digits(x)
+    unit = 10.0 ** (math.floor(math.log10(x)) - 2)
+    assert x - unit * (1 + 1e-9) <= digits <= x and float(f"{digits:.3g}") == pytest.approx(digits, rel=1e-12)
+
+
+def test_quoted_values_by_hand():
+    """32.04 m/s to 0.1 is 32.0 (32.04 / 0.1 = 320.3999... in binary), 79.96 is 79.9, 0.5 stays
+    0.5; 12345 Hz to three digits is 12300, 0.0012345 is 0.00123, 7.0 stays 7.0."""
+    from aselin.analysis.loops import _rounded_down, _three_digits
+
+    assert [_rounded_down(x, 0.1) for x in (32.04, 79.96, 0.5)] == pytest.approx([32.0, 79.9, 0.5], abs=1e-12)
+    assert [_three_digits(x) for x in (12345.0, 0.0012345, 7.0)] == pytest.approx([12300.0, 0.00123, 7.0], rel=1e-12)

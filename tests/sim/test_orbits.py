@@ -170,16 +170,27 @@ def test_the_baselines_exact_cycles_are_where_long_simulations_from_them_stay(ba
 
 def _assert_json_holds_the_orbits(result, limits: bool) -> None:
     """``aselin lco --method exact --json``: each orbit a point with its own numbers (A in degrees
-    by the half-gap, 0.15 deg), the bifurcations as found, and whether the limits were applied."""
+    by the half-gap, 0.15 deg) and whether a DF cycle led to it, a point of nulls at each unstable
+    speed where no orbit is, every point with the same keys; the bifurcations as found, and whether
+    the limits were applied."""
     data = json.loads(json.dumps(result.to_json()))
+    keys = {"speed", "amplitude_ratio", "amplitude_deg", "frequency_hz", "stable", "linearly_unstable"}
+    assert all(set(p) == keys | {"floquet_max", "period_s", "predicted_by_df"} for p in data["points"])
+    nulls = [p for p in data["points"] if p["amplitude_ratio"] is None]
+    speeds = {o.speed for o in result.orbits}
+    assert [p["speed"] for p in nulls] == [v for v in result.df.unstable_speeds if v not in speeds]
+    assert all(
+        p["linearly_unstable"] and {p[k] for k in set(p) - {"speed", "linearly_unstable"}} == {None} for p in nulls
+    )
     assert data["limits_applied"] is limits
     found = [(b.speed, b.kind, b.amplitude_ratio) for b in result.bifurcations]
     assert [(b["speed"], b["kind"], b["amplitude_ratio"]) for b in data["bifurcations"]] == found
-    orbits = {(o.speed, o.amplitude_ratio): o for o in result.orbits}
+    orbits = {(o.speed, o.amplitude_ratio): (o, p) for o, p in zip(result.orbits, result.predicted, strict=True)}
     points = [p for p in data["points"] if p["amplitude_ratio"] is not None]
     assert len(points) == len(orbits) > 0
     for p in points:
-        o = orbits[(p["speed"], p["amplitude_ratio"])]
+        o, predicted = orbits[(p["speed"], p["amplitude_ratio"])]
+        assert p["predicted_by_df"] is predicted
         assert p["amplitude_deg"] == pytest.approx(0.15 * o.amplitude_ratio, rel=1e-12)
         assert (p["frequency_hz"], p["stable"], p["floquet_max"], p["period_s"]) == (
             o.frequency_hz, o.stable, o.floquet_max, o.period_s
@@ -217,15 +228,18 @@ SIGMA = 3.0  # [1/s] the decay of the linear system's extra state
 
 class _Linear(_Oscillator):
     """One linear system in every region (the gap's edges only mark the section): an undamped
-    oscillator y'' + K y = 0 and a decoupled state z' = -SIGMA z."""
+    oscillator y'' + k y = 0 and a decoupled state z' = -sigma z (K and SIGMA unless given)."""
 
     n = 3
     g = np.array([1.0, 0.0, 0.0])
     gz = np.concatenate([g, np.zeros(5)])
 
+    def __init__(self, k: float = K, sigma: float = SIGMA) -> None:
+        self.k, self.sigma = k, sigma
+
     def model(self, region):
         a = np.zeros((3, 3, 3))
-        a[0] = [[0.0, 1.0, 0.0], [-K, 0.0, 0.0], [0.0, 0.0, -SIGMA]]
+        a[0] = [[0.0, 1.0, 0.0], [-self.k, 0.0, 0.0], [0.0, 0.0, -self.sigma]]
         return AirspeedModel(
             a=a, b=np.zeros((3, 3, 3)), c=np.array([[1.0, 0.0, 0.0]]), d=np.zeros((1, 3)), states=("y", "y_dot", "z"),
             inputs=("beta_cmd", "w_gust", "beta_offset"), outputs=("beta",), state_groups=("y", "y", "z"),
@@ -389,3 +403,72 @@ def test_each_bifurcation_is_listed_once_by_speed(monkeypatch):
         (11.0, "period-doubling"), (12.0, "fold"), (12.02, "period-doubling"), (13.0, "fold"), (15.0, "period-doubling")
     ]  # fmt: skip
     assert calls == [(k, (10.0, 14.0), "ema", True, pytest.approx(4 / 30)) for k in (0, 2, 3)]
+
+
+@pytest.mark.parametrize("steps", [0.3, 5.3, 255.5])
+def test_a_switching_is_found_at_its_time_in_any_step_of_a_chunk(steps):
+    """In the oscillator's gap, y'' = A y': from y0 below the edge with speed v, y reaches delta at
+    t* = ln(1 + A (delta - y0) / v) / A. Placed in the chunk's first step, a later one and its last,
+    the first switching is that surface (into contact) at t*, and the chunk's points before it
+    are the exact solution at each step."""
+    from aselin.sim.freeplay import POSITIVE
+
+    flow = _Flow(_Oscillator(), 0.0)
+    flow.step = h = 1e-3
+    v, t_star = 0.05, steps * 1e-3
+    y0 = DELTA - v * math.expm1(A * t_star) / A
+    z = flow.augmented(np.array([y0, v]))
+    (time, surface, matrix), before = flow._next_switch((GAP, 0, 0), z)
+    assert time == pytest.approx(t_star, rel=1e-9)
+    assert surface.entered == (POSITIVE, 0, 0)
+    assert (matrix @ z)[:2] == pytest.approx([DELTA, v * math.exp(A * t_star)], rel=1e-9)
+    t = h * np.arange(1, len(before) + 1)
+    assert len(before) == int(steps)
+    np.testing.assert_allclose(before[:, 0], y0 + v * np.expm1(A * t) / A, rtol=1e-12)
+
+
+@pytest.mark.parametrize(("x0", "period"), [([math.nan, 1.0], 1.0), ([DELTA, 1.0], math.nan), ([DELTA, 1.0], 0.0)])
+def test_a_trip_from_no_orbits_start_is_refused(x0, period):
+    """A start state that is not finite, or a period that is not finite and positive (what a
+    settled-cycle detector without a frequency would give), is no orbit's start."""
+    with pytest.raises(OrbitError, match="no period to follow at 0 m/s"):
+        _Flow(_Oscillator(), 0.0).trip(np.array(x0), period)
+
+
+def test_folds_in_a_row_are_each_found():
+    """A branch whose speed zig-zags (an S-curve sampled coarsely: a fold at 11 m/s, another at the
+    next point, 12 m/s, each with a multiplier near +1) has both folds."""
+    branch = (
+        _branch_orbit(13.0, 1.2, 0.5),
+        _branch_orbit(11.0, 1.4, 1.05),
+        _branch_orbit(12.0, 1.6, 0.95),
+        _branch_orbit(11.8, 1.8, 0.5),
+    )
+    assert [(b.kind, b.speed) for b in _bifurcations(branch)] == [("fold", 11.0), ("fold", 12.0)]
+
+
+@pytest.mark.parametrize("returns", [None, 1])
+def test_a_motion_that_grows_without_bound_or_never_returns_is_no_orbit(returns):
+    """With z' = 2000 z the state overflows within the first period; with y'' = +K y (a saddle) the
+    motion leaves the gap's edge for good: watched 1.6 guessed periods for the return nearest the
+    guess, 4 for a counted one."""
+    start = np.array([DELTA, 0.1, 1.0])
+    with pytest.raises(OrbitError, match=r"^orbit: the motion grows without bound at 0 m/s"):
+        _Flow(_Linear(sigma=-2000.0), 0.0).trip(start, 1.0, returns)
+    periods = "1.6" if returns is None else "4.0"
+    with pytest.raises(
+        OrbitError, match=f"^orbit: the motion does not return to the gap's edge within {periods} periods"
+    ):
+        _Flow(_Linear(k=-K), 0.0).trip(start, 1.0, returns)
+
+
+@pytest.mark.parametrize("guess", [2, 3])
+def test_an_orbit_guessed_at_a_multiple_of_its_period_is_the_one_period_orbit(guess):
+    """Guessed at 2 or 3 periods, Newton closes the 2- or 3-return map on the oscillator's cycle;
+    the orbit is then the one-period cycle, solved by hand (not the same cycle counted twice,
+    whose multiplier would be r^4 or r^6)."""
+    v0, period, _, multiplier = _hand_cycle()
+    orbit = _orbit(_Flow(_Oscillator(), 0.0), np.array([DELTA, 1.1 * v0]), guess * period)
+    assert orbit.period_s == pytest.approx(period, rel=1e-9)
+    assert orbit.multipliers == pytest.approx([multiplier], rel=1e-8)
+    assert orbit.state == pytest.approx([DELTA, v0], rel=1e-9)
