@@ -5,6 +5,8 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import sys
+from types import SimpleNamespace
 
 import casadi as ca
 import control
@@ -246,3 +248,69 @@ def test_quoted_values_by_hand():
 
     assert [_rounded_down(x, 0.1) for x in (32.04, 79.96, 0.5)] == pytest.approx([32.0, 79.9, 0.5], abs=1e-12)
     assert [_three_digits(x) for x in (12345.0, 0.0012345, 7.0)] == pytest.approx([12300.0, 0.00123, 7.0], rel=1e-12)
+
+
+EDGE = 23.7  # [Hz] the fake problem's largest feasible speed bandwidth
+
+
+def _fake_search(monkeypatch, *, warm: bool, resolves_failing: int = 0, target: float = 60.0):
+    """The best-bandwidth search on a fake NLP whose targets can be met up to EDGE Hz and that
+    converges only from a start at its solution z(f) (a hard problem for IPOPT): with ``warm``,
+    from the last feasible design scaled to the probe (z is built so that the scaling is exact)
+    and not from the rigid-body guess; else from the rigid-body guess at the probe's bandwidth
+    and not from the last design (the first solve lands on another local solution). The re-solves
+    from every first guess fail the first ``resolves_failing`` times. (result, calls)."""
+    from aselin.analysis import loops
+
+    def z(f: float) -> np.ndarray:  # K_p by the ratio, K_i by its square, the crossover by the ratio
+        return np.array([np.log(f), 2 * np.log(f), 0.3, np.log(2 * np.pi * f), 0.7])
+
+    def starts(ema, inertia, w):
+        return [z(w / (2 * np.pi)) + (10.0 if warm else 0.0), z(w / (2 * np.pi)) + 3.0]
+
+    calls = []
+
+    def solve(problem, ema, inertia, f, starts=None):
+        calls.append((f, starts is None))
+        if starts is None:  # the first design, or a re-solve of the answer: from every first guess
+            resolves = sum(1 for _, every in calls[1:] if every)  # this one's number (0: the first design)
+            ok = f <= EDGE and (resolves == 0 or resolves > resolves_failing)
+            return z(f) + (0.0 if warm else 5.0), "", 0, ok
+        return z(f), "", 0, f <= EDGE and any(np.allclose(s, z(f), rtol=0, atol=1e-9) for s in starts)
+
+    monkeypatch.setattr(loops, "_solve", solve)
+    problem = SimpleNamespace(
+        targets=SimpleNamespace(position_bandwidth_hz=2.0, speed_bandwidth_hz=target), starts=starts
+    )
+    return loops._best_speed_bandwidth(problem, None, 1.0), calls
+
+
+@pytest.mark.parametrize("warm", [True, False])
+def test_the_best_bandwidth_search_closes_on_the_edge(monkeypatch, warm):
+    """From 1.5 times the position bandwidth (3 Hz) to the 60 Hz target, seven halvings of log f
+    close the bracket to 20^(1/128) (2.4 %) below the edge, each probe converging from the last
+    design scaled to it or from the rigid-body guess at its bandwidth; the answer is solved again
+    from every first guess and returned as it is."""
+    best, calls = _fake_search(monkeypatch, warm=warm)
+    assert calls[0] == (3.0, True) and len(calls) == 1 + 7 + 1
+    assert [every for _, every in calls[1:-1]] == [False] * 7 and calls[-1] == (best, True)
+    assert EDGE / 20 ** (1 / 128) < best <= EDGE
+
+
+def test_an_answer_that_fails_again_is_lowered_by_2_percent_steps(monkeypatch):
+    """Where the answer's re-solve fails, it is lowered by 2 % until one succeeds; after ten
+    failures, or once at the first bandwidth, the first (which every first guess met)."""
+    found, _ = _fake_search(monkeypatch, warm=True)
+    best, calls = _fake_search(monkeypatch, warm=True, resolves_failing=3)
+    assert best == pytest.approx(found / 1.02**3, rel=1e-12) and len(calls) == 1 + 7 + 4
+    best, calls = _fake_search(monkeypatch, warm=True, resolves_failing=99)
+    assert best == 3.0 and len(calls) == 1 + 7 + 10
+
+
+def test_a_target_at_most_the_first_bandwidth_has_no_best_and_one_below_the_edge_is_the_first(monkeypatch):
+    """A speed target at or below 1.5 times the position bandwidth leaves nothing to search (None);
+    an edge just above the first bandwidth (every probe infeasible) returns the first, unsolved again."""
+    assert _fake_search(monkeypatch, warm=True, target=3.0) == (None, [])
+    monkeypatch.setattr(sys.modules[__name__], "EDGE", 3.01)
+    best, calls = _fake_search(monkeypatch, warm=True)
+    assert best == 3.0 and len(calls) == 1 + 7
