@@ -172,7 +172,7 @@ class _Flow:
         chunk's points before it."""
         m, powers = self._powers(region)
         found, f_all, edges, sides = self.propagator(1.0).watched(region)
-        with np.errstate(over="ignore", invalid="ignore"):  # non-finite points cross nothing: trip stops there
+        with np.errstate(over="ignore", invalid="ignore"):  # a motion that overflows: trip reports it
             path = powers @ z  # (CHUNK, N)
             h = sides * (path @ f_all.T - edges)  # < 0 past a surface
         past = h < 0
@@ -384,7 +384,7 @@ def orbit_from_df(design: Design, point, *, actuator: str | None = None, saturat
 MAX_BRANCH_POINTS = 120  # points of a continued branch, both ways: a bound on its work
 MAX_AMPLITUDE_RATIO = 60.0  # a branch is followed while its cycle stays below this many half-gaps
 CORRECTOR_STEPS = 8
-MAX_STRETCH = 1.5  # a corrected point this many arclength steps from the last has jumped to another branch
+MAX_STRETCH = 1.5  # a corrected point farther than this many arclength steps from the last has jumped branch
 BIFURCATION_MULTIPLIER = 0.15  # how near +1 (fold) or -1 (period doubling) a multiplier must be at one
 
 
@@ -514,7 +514,7 @@ def continue_branch(
                 # (the corrected point is ds from the last along t, and near it across t on this branch)
                 ds *= 0.5
                 if ds < step / 32:
-                    stop = "the corrector failed (a switching sequence that changes, or sliding)"
+                    stop = "the corrector failed (a switching sequence that changes, or sliding) or jumped branch"
                     break
                 continue
             y, trip, t = found

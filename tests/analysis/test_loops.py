@@ -73,8 +73,8 @@ def test_casadi_gradients_match_finite_differences(baseline):
 
 
 def test_infeasible_target_names_it_and_the_best_achievable():
-    """Not marked slow (30-45 s): the only test of the best achievable bandwidth's search, which the
-    mutation run must reach."""
+    """The search on the real design (30-45 s, not marked slow so that the mutation run takes it):
+    the quoted best is achievable; the fake-NLP tests below check that it is the largest."""
     # A speed loop faster than the drive-train antiresonance (~35 Hz) cannot have its first -3 dB
     # crossing there with 45 deg of phase margin.
     design = load_design(BASELINE, {"ema.targets.speed_bandwidth_hz": 60.0})
@@ -229,8 +229,8 @@ def test_designed_ema_does_not_lag_above_its_passivity_frequency(baseline):
 )
 def test_a_quoted_best_value_is_rounded_down_never_up(x, step):
     """The best achievable value an infeasible target quotes is never above what was achieved: x
-    rounded down to a multiple of the step (within one step of it, a step less only where x is
-    itself a multiple to round-off), and to three significant digits the same way."""
+    rounded down to a multiple of the step, within one step of it (a whole step only where x is
+    itself a multiple to round-off, see the hand cases), and to three significant digits the same way."""
     from aselin.analysis.loops import _rounded_down, _three_digits
 
     down = _rounded_down(x, step)
@@ -289,7 +289,8 @@ def _fake_search(monkeypatch, *, warm: bool, resolves_failing: int = 0, target: 
 def test_the_best_bandwidth_search_closes_on_the_edge(monkeypatch, warm):
     """From 1.5 times the position bandwidth (3 Hz) to the 60 Hz target, seven halvings of log f
     close the bracket to 20^(1/128) (2.4 %) below the edge, each probe converging from the last
-    design scaled to it or from the rigid-body guess at its bandwidth; the answer is solved again
+    design scaled to it or (the first design elsewhere, so for the first probe) from the rigid-body
+    guess at its bandwidth; the answer is solved again
     from every first guess and returned as it is."""
     best, calls = _fake_search(monkeypatch, warm=warm)
     assert calls[0] == (3.0, True) and len(calls) == 1 + 7 + 1
@@ -299,7 +300,7 @@ def test_the_best_bandwidth_search_closes_on_the_edge(monkeypatch, warm):
 
 def test_an_answer_that_fails_again_is_lowered_by_2_percent_steps(monkeypatch):
     """Where the answer's re-solve fails, it is lowered by 2 % until one succeeds; after ten
-    failures, or once at the first bandwidth, the first (which every first guess met)."""
+    failures, the first bandwidth (which every first guess met)."""
     found, _ = _fake_search(monkeypatch, warm=True)
     best, calls = _fake_search(monkeypatch, warm=True, resolves_failing=3)
     assert best == pytest.approx(found / 1.02**3, rel=1e-12) and len(calls) == 1 + 7 + 4

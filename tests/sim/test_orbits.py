@@ -14,7 +14,17 @@ import scipy.optimize
 
 from aselin.models.airspeed import AirspeedModel
 from aselin.sim.freeplay import GAP, _Pieces
-from aselin.sim.orbits import Bifurcation, Branch, OrbitError, _bifurcations, _Flow, _newton, _orbit, exact_lco_analysis
+from aselin.sim.orbits import (
+    Bifurcation,
+    Branch,
+    OrbitError,
+    _bifurcations,
+    _Flow,
+    _newton,
+    _orbit,
+    continue_branch,
+    exact_lco_analysis,
+)
 
 # The oscillator: y'' = a y' in the gap |y| < delta (negative damping, no spring: energy fed in),
 # y'' + c y' + k (y -+ delta) = 0 in contact beyond +-delta. Entering contact at +delta with speed
@@ -286,15 +296,15 @@ def test_folds_and_period_doublings_are_where_the_branch_says():
 
 def test_the_stable_branch_turns_at_a_fold_onto_the_unstable_one_which_grazes_the_gap(conner):
     """Conner's stable 11.4 Hz cycle continued from 20 m/s over 8-23 m/s: where it passes 19-21 m/s
-    it is the orbit Newton finds at those speeds (a second method, to 2e-3 by linear interpolation
-    between its points); it turns at a fold (10.9 m/s, the branch's lowest speed) onto the unstable
+    it is the orbit Newton finds at 19 and 21 m/s (a second method, to 2e-3 by linear interpolation
+    between its points about 1 m/s apart); it turns at a fold (10.9 m/s, the branch's lowest speed) onto the unstable
     branch, which it follows (never jumping back to the stable one) while the cycle shrinks to the
     gap: at A/delta -> 1 the motion stays in the gap, the free-flap linear model's neutral
     oscillation, so the branch ends at that model's flutter speed and frequency (found here from
-    its eigenvalues, 13.853 m/s and 8.949 Hz)."""
+    its eigenvalues, 13.853 m/s and 8.949 Hz; the branch's last point is within 1e-3 of grazing,
+    where its speed and frequency have settled to 1e-4 over the last three points)."""
     from aselin.analysis.loops import drive_gains
     from aselin.models.ase import ase_airspeed_model
-    from aselin.sim.orbits import continue_branch
 
     fixed = [o for o in exact_lco_analysis(conner, speeds=[19.0, 20.0, 21.0], continuation=False).orbits if o.stable]
     start = next(o for o in fixed if o.speed == 20.0)
@@ -318,8 +328,9 @@ def test_the_stable_branch_turns_at_a_fold_onto_the_unstable_one_which_grazes_th
 
     grazing = scipy.optimize.brentq(damping, 12.0, 15.0, xtol=1e-9)
     lam = np.linalg.eigvals(free.state_matrix(grazing))
+    (neutral,) = lam[(lam.imag > 2 * np.pi * 7) & (lam.imag < 2 * np.pi * 11)]
     assert past[-1].speed == pytest.approx(grazing, rel=1e-3)
-    assert past[-1].frequency_hz == pytest.approx(np.abs(lam[np.argmin(np.abs(lam.real))].imag) / (2 * np.pi), rel=1e-3)
+    assert past[-1].frequency_hz == pytest.approx(neutral.imag / (2 * np.pi), rel=1e-3)
     one_way, other = branch.stop.split("; ")
     assert one_way.startswith("one way: the corrector failed") and other.startswith("the other: the speed range's end")
 
@@ -330,8 +341,8 @@ def test_each_speeds_exact_cycles_are_the_df_cycles_they_were_seeded_from(conner
     predicted_by_df in its JSON; the first speed's come from the DF seeds alone, the later ones are
     continued and matched to their DF cycle. The 11.5 Hz cycle is stable, its amplitude within the
     3 % that matches a continued orbit to its DF cycle (measured 2.4 %); the 5.6 Hz one is unstable
-    (the DF calls it stable and puts it 9-10 % too small: the first harmonic is poor there, and the
-    exact multipliers decide); each mode's orbits form one branch across the speeds."""
+    (the DF calls it stable, and measured it puts it 9-10 % too small: the first harmonic is poor
+    there, and the exact multipliers decide); each mode's orbits form one branch across the speeds."""
     result = exact_lco_analysis(conner, speeds=[19.0, 20.0, 21.0], continuation=False)
     assert [o.speed for o in result.orbits] == [19.0, 19.0, 20.0, 20.0, 21.0, 21.0]
     assert result.predicted == (True,) * 6
@@ -449,12 +460,14 @@ def test_folds_in_a_row_are_each_found():
 
 @pytest.mark.parametrize("returns", [None, 1])
 def test_a_motion_that_grows_without_bound_or_never_returns_is_no_orbit(returns):
-    """With z' = 2000 z the state overflows within the first period; with y'' = +K y (a saddle) the
-    motion leaves the gap's edge for good: watched 1.6 guessed periods for the return nearest the
-    guess, 4 for a counted one."""
+    """With z' = 2000 z the state overflows within the first period (the chunk's last powers
+    overflow), with z' = 1e5 z already in the powers' doubling (inf * 0 follows); with y'' = +K y
+    (a saddle) the motion leaves the gap's edge for good: watched 1.6 guessed periods for the return
+    nearest the guess, 4 for a counted one."""
     start = np.array([DELTA, 0.1, 1.0])
-    with pytest.raises(OrbitError, match=r"^orbit: the motion grows without bound at 0 m/s"):
-        _Flow(_Linear(sigma=-2000.0), 0.0).trip(start, 1.0, returns)
+    for growth in (2000.0, 1e5):
+        with pytest.raises(OrbitError, match=r"^orbit: the motion grows without bound at 0 m/s"):
+            _Flow(_Linear(sigma=-growth), 0.0).trip(start, 1.0, returns)
     periods = "1.6" if returns is None else "4.0"
     with pytest.raises(
         OrbitError, match=f"^orbit: the motion does not return to the gap's edge within {periods} periods"
