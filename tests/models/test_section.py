@@ -3,6 +3,7 @@ frequencies where nothing couples the degrees of freedom, and a [section] that i
 
 from __future__ import annotations
 
+import control
 import numpy as np
 import pytest
 import scipy.linalg
@@ -71,3 +72,33 @@ def test_a_flap_needs_its_inertia_and_spring():
         Section(semichord=0.2, a=0.1, mass=3.0, x_alpha=0.0, r_alpha=0.5, omega_h=10.0, omega_alpha=30.0, c=0.6)
     with pytest.raises(DesignError, match="only with a flap"):
         Section(semichord=0.2, a=0.1, mass=3.0, x_alpha=0.0, r_alpha=0.5, omega_h=10.0, omega_alpha=30.0, r_beta=0.1)
+
+
+def test_a_sections_structure_is_its_section_model_at_that_speed(conner):
+    """structure_lti on a section is the section's model at the speed asked, with the options
+    passed on: its poles are the eigenvalues of the airspeed model's state matrix at 18 m/s (not
+    at another speed), with the flap spring and without it (other poles)."""
+    from aselin.models.structure import structure_airspeed_model, structure_lti
+
+    found = []
+    for spring in (True, False):
+        poles = np.sort_complex(control.poles(structure_lti(conner, 18.0, hinge_spring=spring)))
+        model = structure_airspeed_model(conner, hinge_spring=spring)
+        np.testing.assert_allclose(poles, np.sort_complex(np.linalg.eigvals(model.state_matrix(18.0))), rtol=1e-9)
+        found.append(poles)
+    assert np.abs(found[0] - found[1]).max() > 1.0
+
+
+def test_a_section_without_a_flap_has_no_surface_inertia_or_hinge_spring(hodges_pierce):
+    """Hodges & Pierce's pitch-plunge section has no control surface: its surface inertia and
+    hinge spring are refused, each naming what is missing (the flap's hinge, section.c) and why
+    it is needed."""
+    from aselin.models.structure import hinge_stiffness, surface_inertia
+
+    for quantity, why in (
+        (surface_inertia, "the actuator's load is the surface"),
+        (hinge_stiffness, "no surface for a spring to hold"),
+    ):
+        with pytest.raises(DesignError) as info:
+            quantity(hodges_pierce)
+        assert info.value.key == "section.c" and why in str(info.value)
