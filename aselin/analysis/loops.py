@@ -491,8 +491,12 @@ def _best_speed_bandwidth(problem: LoopProblem, ema: Ema, load_inertia: float) -
 def _rounded_down(x: float, step: float) -> float:
     """``x`` rounded down to a multiple of ``step`` (a best achievable value quoted to the user
     stays achievable)."""
-    down = math.floor(x / step * (1 + 1e-12)) * step  # 32.04 / 0.1 is 320.39999...
-    return down - step if down > x else down
+    k = math.floor(x / step * (1 + 1e-12))  # 32.04 / 0.1 is 320.39999...
+
+    def multiple(k: int) -> float:  # to 12 digits: 3 * 0.1 is 0.30000000000000004
+        return float(f"{k * step:.12g}")
+
+    return multiple(k) if multiple(k) <= x else multiple(k - 1)
 
 
 def _three_digits(x: float) -> float:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import sys
 from types import SimpleNamespace
 
 import casadi as ca
@@ -229,8 +228,8 @@ def test_designed_ema_does_not_lag_above_its_passivity_frequency(baseline):
 )
 def test_a_quoted_best_value_is_rounded_down_never_up(x, step):
     """The best achievable value an infeasible target quotes is never above what was achieved: x
-    rounded down to a multiple of the step, within one step of it (a whole step only where x is
-    itself a multiple to round-off, see the hand cases), and to three significant digits the same way."""
+    rounded down to a multiple of the step, within one step of it (a whole step only where x lies
+    within 1e-12 below a multiple), and to three significant digits the same way."""
     from aselin.analysis.loops import _rounded_down, _three_digits
 
     down = _rounded_down(x, step)
@@ -242,19 +241,20 @@ def test_a_quoted_best_value_is_rounded_down_never_up(x, step):
 
 
 def test_quoted_values_by_hand():
-    """32.04 m/s to 0.1 is 32.0 (32.04 / 0.1 = 320.3999... in binary), 79.96 is 79.9, 0.5 stays
-    0.5; 12345 Hz to three digits is 12300, 0.0012345 is 0.00123, 7.0 stays 7.0."""
+    """32.04 m/s to 0.1 is 32.0 (32.04 / 0.1 = 320.3999... in binary), 79.96 is 79.9, 0.5 and 0.3
+    stay (3 * 0.1 = 0.30000000000000004 is no step above 0.3); 12345 Hz to three digits is 12300,
+    0.0012345 is 0.00123, 7.0 stays 7.0."""
     from aselin.analysis.loops import _rounded_down, _three_digits
 
-    assert [_rounded_down(x, 0.1) for x in (32.04, 79.96, 0.5)] == pytest.approx([32.0, 79.9, 0.5], abs=1e-12)
+    assert [_rounded_down(x, 0.1) for x in (32.04, 79.96, 0.5, 0.3)] == [32.0, 79.9, 0.5, 0.3]
     assert [_three_digits(x) for x in (12345.0, 0.0012345, 7.0)] == pytest.approx([12300.0, 0.00123, 7.0], rel=1e-12)
 
 
 EDGE = 23.7  # [Hz] the fake problem's largest feasible speed bandwidth
 
 
-def _fake_search(monkeypatch, *, warm: bool, resolves_failing: int = 0, target: float = 60.0):
-    """The best-bandwidth search on a fake NLP whose targets can be met up to EDGE Hz and that
+def _fake_search(monkeypatch, *, warm: bool, resolves_failing: int = 0, target: float = 60.0, edge: float = EDGE):
+    """The best-bandwidth search on a fake NLP whose targets can be met up to ``edge`` Hz and that
     converges only from a start at its solution z(f) (a hard problem for IPOPT): with ``warm``,
     from the last feasible design scaled to the probe (z is built so that the scaling is exact)
     and not from the rigid-body guess; else from the rigid-body guess at the probe's bandwidth
@@ -274,9 +274,9 @@ def _fake_search(monkeypatch, *, warm: bool, resolves_failing: int = 0, target: 
         calls.append((f, starts is None))
         if starts is None:  # the first design, or a re-solve of the answer: from every first guess
             resolves = sum(1 for _, every in calls[1:] if every)  # this one's number (0: the first design)
-            ok = f <= EDGE and (resolves == 0 or resolves > resolves_failing)
+            ok = f <= edge and (resolves == 0 or resolves > resolves_failing)
             return z(f) + (0.0 if warm else 5.0), "", 0, ok
-        return z(f), "", 0, f <= EDGE and any(np.allclose(s, z(f), rtol=0, atol=1e-9) for s in starts)
+        return z(f), "", 0, f <= edge and any(np.allclose(s, z(f), rtol=0, atol=1e-9) for s in starts)
 
     monkeypatch.setattr(loops, "_solve", solve)
     problem = SimpleNamespace(
@@ -312,6 +312,5 @@ def test_a_target_at_most_the_first_bandwidth_has_no_best_and_one_below_the_edge
     """A speed target at or below 1.5 times the position bandwidth leaves nothing to search (None);
     an edge just above the first bandwidth (every probe infeasible) returns the first, unsolved again."""
     assert _fake_search(monkeypatch, warm=True, target=3.0) == (None, [])
-    monkeypatch.setattr(sys.modules[__name__], "EDGE", 3.01)
-    best, calls = _fake_search(monkeypatch, warm=True)
+    best, calls = _fake_search(monkeypatch, warm=True, edge=3.01)
     assert best == 3.0 and len(calls) == 1 + 7

@@ -302,7 +302,7 @@ def test_the_stable_branch_turns_at_a_fold_onto_the_unstable_one_which_grazes_th
     gap: at A/delta -> 1 the motion stays in the gap, the free-flap linear model's neutral
     oscillation, so the branch ends at that model's flutter speed and frequency (found here from
     its eigenvalues, 13.853 m/s and 8.949 Hz; the branch's last point is within 1e-3 of grazing,
-    where its speed and frequency have settled to 1e-4 over the last three points)."""
+    and measured, its last three points' speeds agree to 2e-4)."""
     from aselin.analysis.loops import drive_gains
     from aselin.models.ase import ase_airspeed_model
 
