@@ -148,7 +148,8 @@ def gust_response(
         response = control.forced_response(sys, t, u)
     y = np.asarray(response.outputs)
     check_finite_response(y, speed, t_end)
-    # the first two coordinates (a typical section's h and alpha are in the fields z_tip, theta_tip) and beta
+    # the first two outputs (the reference deflection and twist; a section's h and alpha in the fields z_tip,
+    # theta_tip) and beta
     rows = [0, 1, sys.output_labels.index("beta")]
     return GustResponse(
         t=t,

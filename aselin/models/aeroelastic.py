@@ -67,10 +67,20 @@ class AeroelasticMatrices:
     rho: float  # air density [kg/m^3]
     has_control: bool  # the last coordinate is the control rotation beta
     circulation: Circulation | None = None  # Theodorsen's circulatory part, not in B and C
+    outputs: tuple[str, ...] = ()  # the outputs' names (default: the coordinates')
+    recovery: np.ndarray | None = None  # (m, n): the outputs per unit coordinate (default: the coordinates)
 
     @property
     def n(self) -> int:
         return len(self.coordinates)
+
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        return self.outputs or self.coordinates
+
+    @property
+    def output_matrix(self) -> np.ndarray:
+        return np.eye(self.n) if self.recovery is None else self.recovery
 
     def frozen(self, lift_deficiency: float = 1.0) -> AeroelasticMatrices:
         """The circulatory part folded into B and C at a constant C(k) (1: the steady limit, for the
@@ -109,26 +119,26 @@ def _state_names(m: AeroelasticMatrices, lags, gust_lags) -> list[str]:
     return names
 
 
-def _output_matrix(n: int, n_states: int, rate_output: bool) -> np.ndarray:
-    c = np.eye(n, n_states)
+def _output_matrix(m: AeroelasticMatrices, n_states: int, rate_output: bool) -> np.ndarray:
+    """The outputs' rows of C: the structure's recovery on the coordinates, then beta's rate."""
+    c = np.zeros((m.output_matrix.shape[0], n_states))
+    c[:, : m.n] = m.output_matrix
     if rate_output:
-        c = np.vstack([c, np.eye(n_states)[2 * n - 1]])
+        c = np.vstack([c, np.eye(n_states)[2 * m.n - 1]])
     return c
 
 
-def _io_names(m: AeroelasticMatrices, outputs: tuple[str, ...], rate_output: bool) -> tuple[list[str], list[str]]:
+def _io_names(m: AeroelasticMatrices, rate_output: bool) -> tuple[list[str], list[str]]:
     inputs = ["w_gust", "T_hinge"] if m.has_control else ["w_gust"]
-    return inputs, list(outputs[: m.n]) + (["beta_dot"] if rate_output else [])
+    return inputs, list(m.output_names) + (["beta_dot"] if rate_output else [])
 
 
-def state_space(
-    m: AeroelasticMatrices, speed: float, *, outputs: tuple[str, ...], rate_output: bool, name: str
-) -> control.StateSpace:
+def state_space(m: AeroelasticMatrices, speed: float, *, rate_output: bool, name: str) -> control.StateSpace:
     """The model at airspeed ``speed`` [m/s] as a named ``StateSpace``: the quasi-steady model by its
     second-order form directly, Theodorsen's through its airspeed polynomial."""
-    inputs, output_names = _io_names(m, outputs, rate_output)
+    inputs, output_names = _io_names(m, rate_output)
     if m.circulation is not None:
-        poly = airspeed_model(m, outputs=outputs, rate_output=rate_output, groups=tuple(m.coordinates))
+        poly = airspeed_model(m, rate_output=rate_output, groups=tuple(m.coordinates))
         a, b = poly.state_matrix(speed), poly.input_matrix(speed)
         states = list(poly.states)
     else:
@@ -143,7 +153,7 @@ def state_space(
         forces = [m.rho * speed * m.gust] + ([np.eye(n)[:, -1]] if m.has_control else [])
         b = np.vstack([np.zeros((n, len(forces))), m_inv @ np.column_stack(forces)])
         states = _state_names(m, (), ())
-    c = _output_matrix(m.n, a.shape[0], rate_output)
+    c = _output_matrix(m, a.shape[0], rate_output)
     d = np.zeros((c.shape[0], len(inputs)))
     return control.ss(a, b, c, d, inputs=inputs, outputs=output_names, states=states, name=name)
 
@@ -151,7 +161,6 @@ def state_space(
 def airspeed_model(
     m: AeroelasticMatrices,
     *,
-    outputs: tuple[str, ...],
     rate_output: bool,
     groups: tuple[str, ...],
     lags: tuple[tuple[float, float], ...] = WAGNER_JONES,
@@ -175,7 +184,7 @@ def airspeed_model(
     a[0, rows, rows] = -m_inv @ f.structural_damping
     a[1, rows, rows] = -f.rho * m_inv @ f.aero_damping
     a[2, rows, :n] = -f.rho * m_inv @ f.aero_stiffness
-    inputs, output_names = _io_names(m, outputs, rate_output)
+    inputs, output_names = _io_names(m, rate_output)
     b = np.zeros((3, ns, len(inputs)))
     if m.has_control:
         b[0, rows, 1] = m_inv[:, -1]
@@ -198,7 +207,7 @@ def airspeed_model(
             a[2, rows, k] = m.rho * amplitude * rate * m_inv @ circulation.gust
             a[1, k, k] = -rate / semichord
             b[0, k, 0] = 1.0
-    c = _output_matrix(n, ns, rate_output)
+    c = _output_matrix(m, ns, rate_output)
     return AirspeedModel(
         a=a,
         b=b,

@@ -154,7 +154,7 @@ def _couple(wing: AirspeedModel, parts: Drive, offset_input: bool) -> AirspeedMo
     first = n_in - len(extras)
     b[0, :nw, first:] = np.outer(b_t, d_extra[0])
     b[0, nw:, first:] = b_extra
-    coordinates = tuple(o for o in wing.outputs if o != "beta_dot")  # the structure's coordinates, however many
+    coordinates = tuple(o for o in wing.outputs if o != "beta_dot")  # the structure's outputs, however many
     nc = len(coordinates)
     wing_rows = [wing.outputs.index(o) for o in coordinates]
     c = np.vstack([np.hstack([wing.c[wing_rows], np.zeros((nc, nd))]), np.hstack([d_node @ select, cd])])

@@ -5,7 +5,9 @@ of its coordinates q and each coordinate's motion at the aerodynamic stations (:
 the plunge h [m, positive down], the twist alpha [rad, nose up] and the control rotation beta
 [rad, trailing edge down] that a unit q_r makes at each station. When it has a control surface,
 its last coordinate is the surface's rotation beta itself: the hinge (its spring, or an actuator)
-acts on that coordinate alone.
+acts on that coordinate alone. Its outputs are named and recovered from the coordinates by its
+own matrix (the coordinates themselves when it gives none): the reference deflection and twist
+that every response records (a wing's tip, a section's elastic axis), any more, then beta.
 
 An **aerodynamic part** (:class:`AerodynamicPart`) turns the stations' motion into generalised
 forces: an apparent mass, damping and stiffness (per rho, rho V and rho V^2), the gust's force, the
@@ -99,20 +101,24 @@ class StructuralPart:
     name: str  # what the structure is, for tables
     coordinates: tuple[str, ...]  # the coordinates' names (state names)
     groups: tuple[str, ...]  # each coordinate's mode group ("bending", "torsion", "control", ...)
-    outputs: tuple[str, ...]  # each coordinate's name as a model output
+    outputs: tuple[str, ...]  # the model's outputs: the reference deflection [m] and twist [rad], any more, then beta
     mass: np.ndarray  # (n, n) generalised inertia [kg, kg m, kg m^2 per unit coordinate]
     damping: np.ndarray  # (n, n) structural damping C_s
     stiffness: np.ndarray  # (n, n) stiffness E, the hinge spring on the surface's rotation included
     has_control: bool  # the last coordinate is the control surface's rotation beta
     strips: Strips
+    # (m, n): each output per unit of each coordinate (a beam's tip deflection and twist summed
+    # over its modes); None: the outputs are the coordinates themselves
+    recovery: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.coordinates)
         for name in ("mass", "damping", "stiffness"):
             if getattr(self, name).shape != (n, n):
                 raise ValueError(f"StructuralPart.{name}: shape {getattr(self, name).shape}, expected ({n}, {n})")
-        if len(self.groups) != n or len(self.outputs) != n or self.strips.n != n:
-            raise ValueError(f"StructuralPart: groups, outputs and strips must each cover the {n} coordinates")
+        if len(self.groups) != n or self.strips.n != n:
+            raise ValueError(f"StructuralPart: groups and strips must each cover the {n} coordinates")
+        self._check_outputs()
         # The hinge (its spring, an actuator's torque and inertia) acts on the last coordinate alone:
         # only that coordinate may turn the surface, and it must.
         beta = np.abs(self.strips.shapes[:, 2, :]).max(axis=0)
@@ -122,9 +128,29 @@ class StructuralPart:
                 "and it must; without one no coordinate may"
             )
 
+    def _check_outputs(self) -> None:
+        n, m = self.n, len(self.outputs)
+        if self.recovery is None and m != n:
+            raise ValueError(f"StructuralPart: {m} outputs of {n} coordinates need a recovery matrix")
+        if self.recovery is not None and self.recovery.shape != (m, n):
+            raise ValueError(f"StructuralPart.recovery: shape {self.recovery.shape}, expected ({m}, {n})")
+        # every response records the first two outputs (a wing's tip, a section's elastic axis) and beta
+        if m < 2 + self.has_control or (self.has_control and self.outputs[-1] != "beta"):
+            raise ValueError(
+                "StructuralPart: the outputs are the reference deflection and twist, any more, then beta "
+                "(with a control surface)"
+            )
+        if self.has_control and not np.array_equal(self.output_matrix[-1], np.eye(n)[-1]):
+            raise ValueError("StructuralPart: the output beta must be the last coordinate")
+
     @property
     def n(self) -> int:
         return len(self.coordinates)
+
+    @property
+    def output_matrix(self) -> np.ndarray:
+        """(m, n): the outputs per unit of each coordinate."""
+        return np.eye(self.n) if self.recovery is None else self.recovery
 
     def held(self, *, hinge_spring: bool = True, hinge_inertia: float = 0.0) -> StructuralPart:
         """The part as an actuator sees it: without the hinge spring (the actuator supplies the
@@ -174,4 +200,6 @@ def join(structure: StructuralPart, aerodynamics: AerodynamicPart, rho: float) -
         rho=rho,
         has_control=structure.has_control,
         circulation=f.circulation,
+        outputs=structure.outputs,
+        recovery=structure.output_matrix,
     )

@@ -56,8 +56,9 @@ def aerodynamic_part(design: Design) -> AerodynamicPart:
 
 
 def structure_outputs(design: Design) -> tuple[str, ...]:
-    """The names of the coordinates as outputs: ``z_tip``, ``theta_tip``, ``beta`` (wing) or ``h``,
-    ``alpha``, ``beta`` (section); the first two only without a control surface."""
+    """The names of the structure's outputs (its part's recovery of the coordinates): ``z_tip``,
+    ``theta_tip``, ``beta`` (wing) or ``h``, ``alpha``, ``beta`` (section); the first two only
+    without a control surface."""
     return structural_part(design).outputs
 
 
@@ -89,7 +90,7 @@ def structure_lti(
 
     Inputs ``w_gust`` [m/s] (vertical gust velocity, positive up) and, with a control surface,
     ``T_hinge`` [N m; N m/m for a section] (torque on the surface, trailing edge down); outputs
-    the coordinates (:func:`structure_outputs`: ``z_tip`` [m], ``theta_tip`` [rad] or ``h`` [m],
+    the structure's (:func:`structure_outputs`: ``z_tip`` [m], ``theta_tip`` [rad] or ``h`` [m],
     ``alpha`` [rad]; ``beta`` [rad]) and ``beta_dot`` [rad/s] with ``rate_output``, which an
     actuator's drive needs; states the coordinates, their rates and Theodorsen's lag states.
     ``hinge_spring`` and ``hinge_inertia`` are those of :func:`structure_matrices`.
@@ -108,7 +109,7 @@ def structure_lti(
     hinge_spring, rate_output = check_flag("hinge_spring", hinge_spring), check_flag("rate_output", rate_output)
     hinge_inertia = HINGE_INERTIA.validate("hinge_inertia", hinge_inertia)
     m = structure_matrices(design, hinge_spring=hinge_spring, hinge_inertia=hinge_inertia)
-    return state_space(m, speed, outputs=structure_outputs(design), rate_output=rate_output, name="wing")
+    return state_space(m, speed, rate_output=rate_output, name="wing")
 
 
 wing_lti = structure_lti  # its public name, aselin.wing_lti
@@ -129,7 +130,7 @@ def structure_airspeed_model(
     part = structural_part(design)
     m = structure_matrices(design, hinge_spring=hinge_spring, hinge_inertia=hinge_inertia)
     m = m if lift_deficiency is None else m.frozen(lift_deficiency)
-    return airspeed_model(m, outputs=part.outputs, rate_output=rate_output, groups=part.groups)
+    return airspeed_model(m, rate_output=rate_output, groups=part.groups)
 
 
 def surface_inertia(design: Design) -> float:

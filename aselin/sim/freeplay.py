@@ -311,7 +311,8 @@ class FreeplayRun:
         x = samples[:, : pieces.n]
         check_finite_response(x, speed, t_end)
         y = x @ first.c.T
-        # the first two coordinates (a section's h and alpha in the fields z_tip, theta_tip) and beta
+        # the first two outputs (the reference deflection and twist; a section's h and alpha in the fields
+        # z_tip, theta_tip) and beta
         rows = [0, 1, first.outputs.index("beta")]
         out = dict(zip(SIGNALS, y[:, rows].T, strict=True))
         relative = x @ pieces.g

@@ -81,7 +81,7 @@ def test_in_steady_flow_the_section_flutters_where_its_frequencies_merge(hodges_
     """Steady flow: det(K + q K_a - omega^2 M) has a double root omega^2 at flutter, a closed form in
     the dynamic pressure q (a discriminant); the sweep, the book (1.843 / 0.5568) and it agree."""
     m = _steady_flow_model(hodges_pierce)
-    model = airspeed_model(m, outputs=("h", "alpha"), rate_output=False, groups=("plunge", "pitch"))
+    model = airspeed_model(m, rate_output=False, groups=("plunge", "pitch"))
     r = sweep_model(model, np.linspace(0.0, 100.0, 401))
     # omega^2 solves a omega^4 - b(q) omega^2 + c(q) = 0; flutter where b^2 = 4 a c (the smallest q)
     mass, k0, ka = m.mass, m.stiffness, m.rho * m.aero_stiffness

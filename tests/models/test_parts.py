@@ -10,14 +10,17 @@ import numpy as np
 import pytest
 
 from aselin.analysis.flutter import flutter_sweep
+from aselin.analysis.gust import gust_response
 from aselin.analysis.lco import lco_analysis
 from aselin.analysis.loops import design_loops
 from aselin.analysis.pk import pk_sweep
 from aselin.assembly import assemble
 from aselin.models import structure
 from aselin.models.aero import strip_coefficients
-from aselin.models.parts import Strips, StructuralPart
+from aselin.models.aeroelastic import airspeed_model
+from aselin.models.parts import Strips, StructuralPart, join
 from aselin.models.structure import structure_matrices
+from aselin.sim.freeplay import simulate_freeplay
 from aselin.synthesis import loops as synthesis_loops
 
 
@@ -95,7 +98,8 @@ def as_data(part: StructuralPart) -> StructuralPart:
         name="modes given as data",
         coordinates=("m1", "m2", "q_beta")[: part.n],
         groups=("mode 1", "mode 2", "control")[: part.n],
-        outputs=("m1", "m2", "beta")[: part.n],
+        outputs=part.outputs,  # the tip's deflection and twist (q = T m) and beta
+        recovery=t,
         mass=t.T @ part.mass @ t,
         damping=t.T @ part.damping @ t,
         stiffness=t.T @ part.stiffness @ t,
@@ -179,7 +183,8 @@ def with_a_silent_mode(part: StructuralPart) -> StructuralPart:
         name="with a silent mode",
         coordinates=(*part.coordinates[:-1], "q_silent", part.coordinates[-1]),
         groups=(*part.groups[:-1], "silent", part.groups[-1]),
-        outputs=(*part.outputs[:-1], "q_silent", part.outputs[-1]),
+        outputs=part.outputs,  # the tip's, which the silent mode does not move
+        recovery=np.insert(part.output_matrix, n - 1, 0.0, axis=1),
         mass=grow(part.mass, 1.0),
         damping=grow(part.damping, 0.0),
         stiffness=grow(part.stiffness, 1600.0),
@@ -202,4 +207,47 @@ def test_a_structure_of_more_coordinates_runs_the_same(baseline, monkeypatch):
             assert result.flutter_speed == pytest.approx(ref.flutter_speed, rel=1e-9)
             assert result.reversal_speed == pytest.approx(ref.reversal_speed, rel=1e-9)
         outputs = assemble(baseline, "sha").lti(60.0).output_labels
-        assert outputs[:4] == ["z_tip", "theta_tip", "q_silent", "beta"] and "T_hinge" in outputs
+        assert outputs[:3] == ["z_tip", "theta_tip", "beta"] and "T_hinge" in outputs
+
+
+def test_a_structure_given_as_data_records_the_tip(baseline, monkeypatch):
+    """Its coordinates are not the tip's deflection and twist: the part's recovery matrix gives
+    them, so the gust's linear response and the freeplay's nonlinear one record the same tip
+    histories as the built-in wing (whose coordinates are the tip's)."""
+    design = baseline.with_values({"freeplay.gap_deg": 0.5})
+    gust = gust_response(design, 60.0, actuator="ema", t_end=1.0)
+    free = simulate_freeplay(design, 60.0, actuator="sha", beta0=np.radians(1.0), t_end=1.0)
+    with monkeypatch.context() as patch:
+        built_in = structure.structural_part
+        patch.setattr(structure, "structural_part", lambda d: as_data(built_in(d)))
+        assert structure.wing_lti(design, 60.0).output_labels == ["z_tip", "theta_tip", "beta"]
+        again = gust_response(design, 60.0, actuator="ema", t_end=1.0)
+        free_again = simulate_freeplay(design, 60.0, actuator="sha", beta0=np.radians(1.0), t_end=1.0)
+    for signal in ("z_tip", "theta_tip", "beta"):
+        for a, b in ((again, gust), (free_again, free)):
+            expected = getattr(b, signal)
+            np.testing.assert_allclose(getattr(a, signal), expected, rtol=1e-6, atol=1e-9 * np.abs(expected).max())
+    assert abs(gust.z_tip).max() > 1e-3 and abs(free.theta_tip).max() > 1e-4  # the tip moves
+
+
+def test_a_structure_names_its_outputs(baseline):
+    """The outputs are the reference deflection and twist, any more, then beta, which must be the
+    surface's own coordinate; a recovery matrix of the wrong shape is refused."""
+    part = structure.structural_part(baseline)
+    with pytest.raises(ValueError, match="recovery matrix"):
+        dataclasses.replace(part, outputs=("z_tip", "theta_tip", "root_moment", "beta"))
+    with pytest.raises(ValueError, match=r"recovery: shape"):
+        dataclasses.replace(part, recovery=np.eye(2, 3))
+    with pytest.raises(ValueError, match="then beta"):
+        dataclasses.replace(part, outputs=("beta", "z_tip", "theta_tip"))
+    with pytest.raises(ValueError, match="last coordinate"):
+        dataclasses.replace(part, recovery=np.array([[1.0, 0, 0], [0, 1, 0], [0, 0.1, 1]]))
+    four = dataclasses.replace(
+        part,
+        outputs=("z_tip", "theta_tip", "twice_z", "beta"),
+        recovery=np.array([[1.0, 0, 0], [0, 1, 0], [2, 0, 0], [0, 0, 1]]),
+    )
+    wing = join(four, structure.aerodynamic_part(baseline), baseline.aero.rho)
+    model = airspeed_model(wing, rate_output=True, groups=four.groups)
+    assert model.outputs == ("z_tip", "theta_tip", "twice_z", "beta", "beta_dot")
+    np.testing.assert_array_equal(model.c[2], 2 * model.c[0])
