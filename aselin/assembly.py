@@ -17,6 +17,7 @@ solve.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass
 
 import control
@@ -231,9 +232,20 @@ def assemble(design: Design, actuator: str | None = None, *, cache: bool = True)
     check_design(design)
     cache = check_flag("cache", cache)
     kind = hinge_kind(design, actuator)
+    if not design.has_control_surface and actuator is not None:
+        raise missing_table(design, "control_surface", f"no surface for the {actuator} to hold")
+    return _assembled(design, kind) if cache else _assembly(design, kind, cache=False)
+
+
+@functools.lru_cache(maxsize=64)
+def _assembled(design: Design, kind: str) -> AseSystem:
+    """The system of ``design`` with the hinge ``kind``, built once in a process: a design is frozen,
+    and the EMA's gains are the memo's (:func:`aselin.synthesis.loops.designed_loops`)."""
+    return _assembly(design, kind, cache=True)
+
+
+def _assembly(design: Design, kind: str, *, cache: bool) -> AseSystem:
     if not design.has_control_surface:
-        if actuator is not None:
-            raise missing_table(design, "control_surface", f"no surface for the {actuator} to hold")
         return AseSystem(design, "wing", None, None, structure_airspeed_model(design))
     loops = designed_loops(design, cache=cache) if kind == "ema" else None
     gains = None if loops is None else loops.gains

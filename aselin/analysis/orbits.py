@@ -644,6 +644,7 @@ SAME_ORBIT = 1e-6  # two orbits at a speed are one when amplitude and period agr
 SIMULATION_STARTS = (2.0, 4.0, 8.0, 16.0)
 SETTLE_T_END = 20.0
 LOOK_T = 3.0  # [s] each start is first simulated this long: at rest by then, or on a stable orbit, it is not run on
+SECOND_LOOK_T = 8.0  # [s] ... and, if not, this long: on a stable orbit by then, it is not run on either
 PERIOD_MULTIPLES = (1, 2, 3)
 # A settled simulation is on a stable orbit when their amplitudes agree to this fraction (the
 # simulation's own settling test: the amplitude of its last two fifths agrees to 3 %)
@@ -791,7 +792,9 @@ def _settled(
 
     Each start is simulated LOOK_T [s] first: with the gap-open model stable, a motion inside the
     gap with no switching over its second half is at rest (it stays there and dies out); a motion
-    already on a stable orbit is Newton's in a few steps. Any other is simulated ``t_end`` [s];
+    already on a stable orbit is Newton's in a few steps. Any other is run on to SECOND_LOOK_T
+    [s] and looked at again the same way, and then, if it is on no orbit yet, to ``t_end`` [s]
+    (most motions that settle do so within a few seconds: the second look spares them the rest);
     one still dying out is on no orbit yet, one that has settled is given to Newton at one, two
     and three of its periods."""
     speed, delta = flow.speed, flow.delta
@@ -816,8 +819,15 @@ def _settled(
                 continue
             orbit = _on_orbit(flow, first, multiples=(1,))
             # run on from the look (the simulation to t_end from the start, to the bit: its first
-            # LOOK_T seconds are not simulated twice)
-            run = first if orbit is not None else look.extended(t_end).response
+            # LOOK_T seconds are not simulated twice), looking again at SECOND_LOOK_T: a motion on
+            # a stable orbit by then is not run on
+            run = first
+            if orbit is None and t_end > SECOND_LOOK_T:
+                look = look.extended(SECOND_LOOK_T)
+                orbit = _on_orbit(flow, look.response, multiples=(1,))
+                run = look.response
+            if orbit is None:
+                run = look.extended(t_end).response
         except InputError as err:
             if err.key == "simulation":  # it slides on a switching surface, which the model does not describe
                 motions.append(motion("sliding"))

@@ -84,9 +84,11 @@ class ReportSection:
 
 def save_figure(fig: Figure, out: Path, file: str, caption: str) -> FigureEntry:
     """Save ``fig`` as ``file`` (PNG) and as its SVG twin in ``out``, close it, and return its entry.
-    Both files are reproducible: no date in their metadata, fixed SVG ids."""
+    Both files are reproducible: no date in their metadata, fixed SVG ids. The twin keeps the
+    layout the PNG's drawing found (a figure's layout is most of the cost of drawing it)."""
     with plt.rc_context({"svg.hashsalt": "aselin", "svg.fonttype": "path"}):
         fig.savefig(out / file, dpi=110)
+        fig.set_layout_engine("none")
         fig.savefig((out / file).with_suffix(".svg"), metadata={"Date": None})
     plt.close(fig)
     return FigureEntry(file, caption)

@@ -53,27 +53,43 @@ GAP, POSITIVE, NEGATIVE = 0, 1, -1  # the freeplay's regions: the open gap, cont
 
 
 def crossing_in(
-    m: np.ndarray, z0: np.ndarray, z1: np.ndarray, surface, width: float, *, exponential=None
-) -> tuple[float, np.ndarray]:
+    m: np.ndarray, z0: np.ndarray, z1: np.ndarray, surface, width: float, *, exponential=None, modes=None
+) -> tuple[float, np.ndarray | None]:
     """The time s in [0, width] at which the exact solution from z0 (z1 at ``width``) crosses the
     surface f . z = edge, and exp(M s): Newton on h(s) = f . exp(M s) z0 - edge, h' = f . M exp(M s)
     z0, started from the cubic through both ends' values and slopes and safeguarded by bisection
     (one or two exponentials, not brentq's eight); ``exponential(s)`` gives exp(M s) (scipy's
-    expm by default)."""
-    if exponential is None:
-        exponential = lambda s: scipy.linalg.expm(m * s)  # noqa: E731
+    expm by default). With ``modes``, M's (Lambda, V, V^-1), h and h' are sums over the modes
+    instead, h(s) = sum_i (f V)_i exp(lambda_i s) (V^-1 z0)_i - edge, and no exp(M s) is formed
+    (None is returned for it)."""
     f, edge = surface.f, surface.edge
     fm = f @ m
+    if modes is not None:
+        lam, v, inverse = modes
+        weights = (f @ v) * (inverse @ z0)
+        rates = weights * lam
+
+        def evaluate(s: float) -> tuple[float, float, None]:
+            e = np.exp(lam * s)
+            return float((weights @ e).real) - edge, float((rates @ e).real), None
+
+    else:
+        if exponential is None:
+            exponential = lambda s: scipy.linalg.expm(m * s)  # noqa: E731
+
+        def evaluate(s: float) -> tuple[float, float, np.ndarray]:
+            matrix = exponential(s)
+            zs = matrix @ z0
+            return float(f @ zs) - edge, float(fm @ zs), matrix
+
     lo, hi = 0.0, width
     h_lo, h_hi = float(f @ z0) - edge, float(f @ z1) - edge
     if h_lo * h_hi > 0:  # grazed: the sub-step points and exp(M s) z0 differ by round-off
-        return 0.0, np.eye(m.shape[0])
+        return 0.0, None if modes is not None else np.eye(m.shape[0])
     s = _cubic_root(h_lo, float(fm @ z0) * width, h_hi, float(fm @ z1) * width) * width
     floor = 64 * np.finfo(float).eps * float(np.abs(f) @ np.abs(z0))  # round-off of f . z
     for _ in range(40):
-        matrix = exponential(s)
-        zs = matrix @ z0
-        h, slope = float(f @ zs) - edge, float(fm @ zs)
+        h, slope, matrix = evaluate(s)
         if h * h_lo > 0:
             lo, h_lo = s, h
         else:
@@ -303,12 +319,10 @@ class Propagator:
             )
         return self._systems[key]
 
-    def exponential(self, key: tuple[Region, bool], s: float) -> np.ndarray:
-        """exp(M s) for the part of a step at a switching, 0 <= s <= dt: V exp(Lambda s) V^-1 from the
-        system's eigenvectors, computed once, where that agrees with scipy's expm to EIGEN_AGREEMENT
-        at dt, dt / 3 and 1e-6 dt (checked once per system); scipy's expm otherwise (a defective or
-        ill-conditioned M).
-        The whole steps between switchings always take scipy's expm (``step``)."""
+    def modes(self, key: tuple[Region, bool]) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """(Lambda, V, V^-1) of the system, computed once, where V exp(Lambda s) V^-1 agrees with
+        scipy's expm to EIGEN_AGREEMENT at dt, dt / 3 and 1e-6 dt (checked once per system); None
+        for a defective or ill-conditioned M."""
         if key not in self._modes:
             m = self.system(key)
             lam, v = np.linalg.eig(m)
@@ -324,41 +338,63 @@ class Propagator:
                 else:
                     modes = (lam, v, inverse)
             self._modes[key] = modes
-        modes = self._modes[key]
+        return self._modes[key]
+
+    def exponential(self, key: tuple[Region, bool], s: float) -> np.ndarray:
+        """exp(M s) for the part of a step at a switching, 0 <= s <= dt: from the system's modes
+        (:meth:`modes`) where they hold, scipy's expm otherwise.
+        The whole steps between switchings always take scipy's expm (``step``)."""
+        modes = self.modes(key)
         if modes is None:
             return scipy.linalg.expm(self.system(key) * s)
         lam, v, inverse = modes
         return ((v * np.exp(lam * s)) @ inverse).real
 
-    def step(self, key: tuple[Region, bool], tau: float) -> np.ndarray:
-        """exp(M k tau / SUBSTEPS) for k = 1..SUBSTEPS, stacked: the step is watched at SUBSTEPS
+    def advance(self, key: tuple[Region, bool], times: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """exp(M t) z at each of ``times`` (0 <= t <= dt), stacked (len(times), N): two products
+        from the modes, V (exp(Lambda t) V^-1 z), where they hold (not the matrices exp(M t))."""
+        modes = self.modes(key)
+        if modes is None:
+            return np.stack([self.exponential(key, t) @ z for t in times])
+        lam, v, inverse = modes
+        return ((np.exp(np.outer(times, lam)) * (inverse @ z)) @ v.T).real
+
+    def step(self, key: tuple[Region, bool]) -> np.ndarray:
+        """exp(M k dt / SUBSTEPS) for k = 1..SUBSTEPS, stacked: a sample step is watched at SUBSTEPS
         points for surfaces crossed and crossed back within it."""
-        if tau == self.dt and key in self._steps:
-            return self._steps[key]
-        sub = (
-            scipy.linalg.expm(self.system(key) * self.dt / SUBSTEPS)
-            if tau == self.dt
-            else self.exponential(key, tau / SUBSTEPS)
-        )
-        powers = [sub]
+        if key not in self._steps:
+            sub = scipy.linalg.expm(self.system(key) * self.dt / SUBSTEPS)
+            powers = [sub]
+            for _ in range(SUBSTEPS - 1):
+                powers.append(sub @ powers[-1])
+            self._steps[key] = np.vstack(powers)
+        return self._steps[key]
+
+    def path(self, key: tuple[Region, bool], tau: float, z: np.ndarray) -> np.ndarray:
+        """The states (SUBSTEPS, N) at the SUBSTEPS points of a step of ``tau`` [s] from ``z``: a
+        whole sample step (to round-off of the grid's times) by the cached :meth:`step`, a part of
+        one (after a switching, or up to the gust's end) by :meth:`advance`."""
+        if abs(tau - self.dt) <= 1e-9 * self.dt:
+            return (self.step(key) @ z).reshape(SUBSTEPS, -1)
+        if self.modes(key) is not None:
+            return self.advance(key, tau * np.arange(1, SUBSTEPS + 1) / SUBSTEPS, z)
+        sub = scipy.linalg.expm(self.system(key) * tau / SUBSTEPS)
+        points = [sub @ z]
         for _ in range(SUBSTEPS - 1):
-            powers.append(sub @ powers[-1])
-        stack = np.vstack(powers)
-        if tau == self.dt:
-            self._steps[key] = stack
-        return stack
+            points.append(sub @ points[-1])
+        return np.stack(points)
 
     def block(self, region: Region, steps: int) -> np.ndarray:
         """exp(M k dt / SUBSTEPS) for k = 1..``steps`` SUBSTEPS (``steps`` <= BLOCK), stacked, after the gust."""
         if region not in self._blocks:
             key = (region, False)
-            sub = self.step(key, self.dt)
+            sub = self.step(key)
             whole = sub[-sub.shape[1] :]  # exp(M dt)
             powers = [sub]
             for _ in range(BLOCK - 1):
                 powers.append(powers[-1] @ whole)
             self._blocks[region] = np.vstack(powers)
-        return self._blocks[region][: steps * SUBSTEPS * self.step((region, False), self.dt).shape[1]]
+        return self._blocks[region][: steps * SUBSTEPS * self.step((region, False)).shape[1]]
 
     def quiet_steps(self, region: Region, z: np.ndarray, steps: int) -> tuple[int, np.ndarray]:
         """How many of the next ``steps`` whole sample steps after the gust, from ``z``, cross no
@@ -403,7 +439,7 @@ class Propagator:
                 start = z if j == 0 else path[j - 1]
                 within = crossing_in(
                     self.system(key), start, path[j], surface, right - left,
-                    exponential=lambda s: self.exponential(key, s),
+                    exponential=lambda s: self.exponential(key, s), modes=self.modes(key),
                 )[0]  # fmt: skip
                 s = left + within
             if crossing is None or s < crossing[0]:
@@ -456,7 +492,7 @@ def propagate(loop: Loop, t_grid: np.ndarray) -> Resume:
     prop, t_gust, samples, regions, switches, start = (
         loop.prop, loop.t_gust, loop.samples, loop.regions, loop.switches, loop.resume,
     )  # fmt: skip
-    n, dt = prop.pieces.n, prop.dt
+    n = prop.pieces.n
     k, z, region, t, immediate = start.k, start.z.copy(), start.region, start.t, start.immediate
     resume = None
     while k < t_grid.size:
@@ -479,8 +515,7 @@ def propagate(loop: Loop, t_grid: np.ndarray) -> Resume:
             end = min(target, t_gust) if phase else target
             tau = end - t
             key = (region, phase)
-            # A full step (to round-off of the grid times) takes the cached propagator.
-            path = (prop.step(key, dt if abs(tau - dt) <= 1e-9 * dt else tau) @ z).reshape(SUBSTEPS, -1)
+            path = prop.path(key, tau, z)
             crossing = prop.first_crossing(key, z, path, tau)
             if crossing is None:
                 z, t = path[-1], end
@@ -494,7 +529,7 @@ def propagate(loop: Loop, t_grid: np.ndarray) -> Resume:
                     f"the motion slides on a switching surface at t = {t:.6g} s ({region} -> {entered}), "
                     "which the piecewise-linear simulation does not model",
                 )
-            z = prop.exponential(key, s) @ z
+            z = prop.advance(key, np.array([s]), z)[0]
             t += s
             if entered[0] != region[0]:
                 switches.append(t)

@@ -4,11 +4,13 @@ unchanged."""
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 
 import numpy as np
 import pytest
 
+from aselin import assembly
 from aselin.analysis.flutter import flutter_sweep
 from aselin.analysis.gust import gust_response
 from aselin.analysis.lco import lco_analysis
@@ -20,6 +22,7 @@ from aselin.models.aero import strip_coefficients
 from aselin.models.aeroelastic import airspeed_model
 from aselin.models.parts import Strips, StructuralPart, join
 from aselin.models.structure import structure_matrices
+from aselin.sim import flow
 from aselin.sim.freeplay import simulate_freeplay
 from aselin.synthesis import loops as synthesis_loops
 
@@ -68,6 +71,27 @@ def test_strips_refuse_inconsistent_shapes():
 
 # --- a structure given as data, through every analysis ------------------------------------
 
+
+@contextlib.contextmanager
+def structure_as(monkeypatch, transform):
+    """Every design's structural part replaced by ``transform`` of it, and the systems assembled
+    before forgotten (a process builds each design's system once), on entry and on exit."""
+    with monkeypatch.context() as patch:
+        built_in = structure.structural_part
+        patch.setattr(structure, "structural_part", lambda d: transform(built_in(d)))
+        forget()
+        try:
+            yield
+        finally:
+            forget()
+
+
+def forget() -> None:
+    """Forget the systems and freeplay regions built in this process (memoised per design)."""
+    for memo in (assembly._assembled, flow.region_model, flow.drive_far_side):
+        memo.cache_clear()
+
+
 # Modal coordinates that mix bending and twist (q_b, q_t) = T (m1, m2); the surface's rotation stays last.
 MIX = np.array([[0.8, 0.3, 0.0], [-0.5, 1.1, 0.0], [0.0, 0.0, 1.0]])
 
@@ -112,9 +136,7 @@ def as_data(part: StructuralPart) -> StructuralPart:
 def test_a_structure_given_as_data_flutters_as_the_wing(baseline, model, monkeypatch):
     design = baseline.with_values({"aero.model": model, "wing.damping_ratio": 0.01})
     reference = {kind: flutter_sweep(design, actuator=kind).flutter_speed for kind in ("spring", "sha", "ema")}
-    with monkeypatch.context() as patch:
-        built_in = structure.structural_part
-        patch.setattr(structure, "structural_part", lambda d: as_data(built_in(d)))
+    with structure_as(monkeypatch, as_data):
         assert structure.structural_part(design).name == "modes given as data"
         for kind, speed in reference.items():
             # the system swept is built on the data part (its coordinates' names), not on the wing
@@ -130,9 +152,7 @@ def test_a_structure_given_as_data_runs_pk_loops_and_lco(baseline, monkeypatch):
     key = synthesis_loops._bench(required).key
     gap = baseline.with_values({"freeplay.gap_deg": 0.5})
     lco = lco_analysis(gap, actuator="ema")
-    with monkeypatch.context() as patch:
-        built_in = structure.structural_part
-        patch.setattr(structure, "structural_part", lambda d: as_data(built_in(d)))
+    with structure_as(monkeypatch, as_data):
         assert pk_sweep(theodorsen, actuator="sha").flutter_speed == pytest.approx(pk, rel=1e-8)
         # the loops designed for flutter (an NLP on the EMA-on-wing model, keyed on it: the data
         # part's model is another) reach the same gains
@@ -198,9 +218,7 @@ def test_a_structure_of_more_coordinates_runs_the_same(baseline, monkeypatch):
     reversal speeds of every hinge are the three-coordinate wing's, and the EMA's and SHA's
     systems keep every output."""
     reference = {kind: flutter_sweep(baseline, actuator=kind) for kind in ("spring", "ema", "sha")}
-    with monkeypatch.context() as patch:
-        built_in = structure.structural_part
-        patch.setattr(structure, "structural_part", lambda d: with_a_silent_mode(built_in(d)))
+    with structure_as(monkeypatch, with_a_silent_mode):
         assert structure.structural_part(baseline).n == 4
         for kind, ref in reference.items():
             result = flutter_sweep(baseline, actuator=kind)
@@ -217,12 +235,11 @@ def test_a_structure_given_as_data_records_the_tip(baseline, monkeypatch):
     design = baseline.with_values({"freeplay.gap_deg": 0.5})
     gust = gust_response(design, 60.0, actuator="ema", t_end=1.0)
     free = simulate_freeplay(design, 60.0, actuator="sha", beta0=np.radians(1.0), t_end=1.0)
-    with monkeypatch.context() as patch:
-        built_in = structure.structural_part
-        patch.setattr(structure, "structural_part", lambda d: as_data(built_in(d)))
+    with structure_as(monkeypatch, as_data):
         assert structure.wing_lti(design, 60.0).output_labels == ["z_tip", "theta_tip", "beta"]
         again = gust_response(design, 60.0, actuator="ema", t_end=1.0)
         free_again = simulate_freeplay(design, 60.0, actuator="sha", beta0=np.radians(1.0), t_end=1.0)
+        assert "wing_m1" in free_again.state_labels  # simulated on the data part
     for signal in ("z_tip", "theta_tip", "beta"):
         for a, b in ((again, gust), (free_again, free)):
             expected = getattr(b, signal)

@@ -77,12 +77,19 @@ def _third_harmonic_ratio(amplitude_ratio: float) -> float:
     return abs(np.mean(y * np.sin(3 * t)) / np.mean(y * np.sin(t)))
 
 
-def _fundamental(t: np.ndarray, x: np.ndarray, frequency_hz: float) -> float:
+def _harmonic(t: np.ndarray, x: np.ndarray, frequency_hz: float) -> float:
     """Amplitude of the harmonic of ``x`` at ``frequency_hz`` by least squares (with a mean)."""
     w = 2 * np.pi * frequency_hz * t
     basis = np.column_stack([np.sin(w), np.cos(w), np.ones_like(t)])
     c = np.linalg.lstsq(basis, x, rcond=None)[0]
     return float(np.hypot(c[0], c[1]))
+
+
+def _fundamental(t: np.ndarray, x: np.ndarray, frequency_hz: float) -> float:
+    """Amplitude of the fundamental of ``x``: its largest harmonic within 3 % of ``frequency_hz``
+    (a rattling motion's zero-crossing frequency is off by up to a percent, and over a window of
+    a hundred periods a harmonic taken a percent off its frequency loses most of its amplitude)."""
+    return max(_harmonic(t, x, f) for f in frequency_hz * np.linspace(0.97, 1.03, 121))
 
 
 @pytest.mark.parametrize(("actuator", "speed"), [("spring", 58.0), ("ema", 56.0), ("sha", 53.0)])
@@ -120,7 +127,8 @@ def test_df_excursion_past_the_gap_near_flutter(baseline, actuator):
     """At 0.985 V_f the cycle is large (A/delta about 1.9) and the DF's excursion past the gap
     agrees with the simulation's within the third harmonic the DF leaves out, |b3/b1| = 0.38
     at that amplitude: the DF's error is of the order of what it neglects. Measured: SHA -5 %,
-    spring +27 % on A/delta - 1.
+    spring +6 % on A/delta - 1 (the spring's motion rattles: its fundamental is taken at the
+    frequency, within 3 % of the zero crossings', where it is largest).
 
     The simulated amplitude is that of the fundamental of Delta (what the DF's A is), over the
     last 20 s of 100 s started just outside the DF cycle; the half peak-to-peak amplitude is
