@@ -16,6 +16,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -c 'import aselin.sim.kernel as k; k.precompile()'  # the simulation's compiled loop, once
 	touch $(STAMP)
 
 # The report's parts side by side on local worker processes: 116 s instead of 203 s on 2 cores,

@@ -10,6 +10,11 @@ of :func:`aselin.models.ase.ase_airspeed_model`); in the gap it sees its own far
 torque. Each region is propagated exactly as the linear system it is and every switching instant is
 located by root-finding on that exact solution. With the EMA its speed and current commands are each
 limited or not: nine regions, each limit a switching surface of the same kind.
+
+The event loop itself is compiled (:mod:`aselin.sim.kernel`, numba): it is the same steps on the
+same matrices as the interpreted methods of :class:`Propagator`, which prepare each piece's
+matrices and take a step wherever a piece's exponential cannot come from its modes. Compiled, a
+20 s simulation of the baseline wing takes 20-50 ms instead of 230-280 ms.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ from aselin.models.airspeed import AirspeedModel
 from aselin.models.ase import ase_airspeed_model
 from aselin.models.drive import actuator_drive
 from aselin.models.freeplay import require_gap
+from aselin.sim import kernel
 
 __all__ = [
     "BLOCK",
@@ -86,7 +92,7 @@ def crossing_in(
     h_lo, h_hi = float(f @ z0) - edge, float(f @ z1) - edge
     if h_lo * h_hi > 0:  # grazed: the sub-step points and exp(M s) z0 differ by round-off
         return 0.0, None if modes is not None else np.eye(m.shape[0])
-    s = _cubic_root(h_lo, float(fm @ z0) * width, h_hi, float(fm @ z1) * width) * width
+    s = kernel.cubic_root(h_lo, float(fm @ z0) * width, h_hi, float(fm @ z1) * width) * width
     floor = 64 * np.finfo(float).eps * float(np.abs(f) @ np.abs(z0))  # round-off of f . z
     for _ in range(40):
         h, slope, matrix = evaluate(s)
@@ -101,32 +107,13 @@ def crossing_in(
     return s, matrix
 
 
-def _cubic_root(h0: float, d0: float, h1: float, d1: float) -> float:
-    """The root in [0, 1] of the cubic Hermite interpolant of (0, h0, d0) and (1, h1, d1), h0 h1 <= 0,
-    by a few safeguarded Newton steps from the secant's root."""
-    lo, hi = 0.0, 1.0
-    x = h0 / (h0 - h1) if h0 != h1 else 0.5
-    for _ in range(6):
-        t2, t3 = x * x, x * x * x
-        p = (2 * t3 - 3 * t2 + 1) * h0 + (t3 - 2 * t2 + x) * d0 + (-2 * t3 + 3 * t2) * h1 + (t3 - t2) * d1
-        dp = (6 * t2 - 6 * x) * h0 + (3 * t2 - 4 * x + 1) * d0 + (-6 * t2 + 6 * x) * h1 + (3 * t2 - 2 * x) * d1
-        if p * h0 > 0:
-            lo = x
-        else:
-            hi = x
-        step = x - p / dp if dp != 0 else 0.5 * (lo + hi)
-        x = step if lo < step < hi else 0.5 * (lo + hi)
-    return x
-
-
 # The part of a step at a switching takes exp(M s) from M's eigenvectors where they reproduce scipy's
 # expm to this (relative to its largest entry): a product instead of a Pade approximant
 EIGEN_AGREEMENT = 1e-11
 SMALL_ANGLE = 1.6  # [rad] (about 90 deg): the largest initial surface rotation accepted
 SUBSTEPS = 8  # points per sample step at which the switching surfaces are watched
 # Sample steps propagated at once between switchings (one product and one check for the block,
-# the steps before the first that crosses a surface kept): most steps cross none, and one at a
-# time the interpreter, not the arithmetic, set the pace.
+# the steps before the first that crosses a surface kept): most steps cross none.
 BLOCK = 8
 EXTRA = 5  # generator states appended to x: cos Wt, sin Wt (gust), 1, cos Wc t, sin Wc t (command)
 
@@ -303,6 +290,7 @@ class Propagator:
         self._blocks: dict[Region, np.ndarray] = {}
         self._surfaces: dict[Region, tuple[list[Surface], np.ndarray, np.ndarray, np.ndarray]] = {}
         self._modes: dict[tuple[Region, bool], tuple[np.ndarray, np.ndarray, np.ndarray] | None] = {}
+        self.tables = _Tables(self)
 
     def system(self, key: tuple[Region, bool]) -> np.ndarray:
         if key not in self._systems:
@@ -396,14 +384,6 @@ class Propagator:
             self._blocks[region] = np.vstack(powers)
         return self._blocks[region][: steps * SUBSTEPS * self.step((region, False)).shape[1]]
 
-    def quiet_steps(self, region: Region, z: np.ndarray, steps: int) -> tuple[int, np.ndarray]:
-        """How many of the next ``steps`` whole sample steps after the gust, from ``z``, cross no
-        surface of ``region`` at any of their SUBSTEPS points, and the state at each step's end."""
-        path = (self.block(region, steps) @ z).reshape(steps, SUBSTEPS, -1)
-        _, f_all, edges, sides = self.watched(region)
-        crossed = (sides * (path @ f_all.T - edges) < 0).any(axis=(1, 2))
-        return (int(np.argmax(crossed)) if crossed.any() else steps), path[:, -1]
-
     def watched(self, region: Region) -> tuple[list[Surface], np.ndarray, np.ndarray, np.ndarray]:
         """The region's surfaces and, stacked, their f, edges and sides."""
         if region not in self._surfaces:
@@ -488,55 +468,171 @@ def propagate(loop: Loop, t_grid: np.ndarray) -> Resume:
     ``loop.samples`` (allocated for the grid) and appending to its regions and switches. Returns
     where a longer grid (the same times, more of them) takes up again to give, to the bit, the run
     over it from the beginning: the first pass whose block of steps the grid's end may have cut
-    short (every pass before it is the same on both grids)."""
-    prop, t_gust, samples, regions, switches, start = (
-        loop.prop, loop.t_gust, loop.samples, loop.regions, loop.switches, loop.resume,
-    )  # fmt: skip
-    n = prop.pieces.n
-    k, z, region, t, immediate = start.k, start.z.copy(), start.region, start.t, start.immediate
-    resume = None
-    while k < t_grid.size:
-        if resume is None and k + BLOCK > t_grid.size:
-            resume = Resume(k, z.copy(), region, t, immediate, len(switches))
-        if t >= t_gust:  # whole steps in one linear piece: a block at once, up to the first that switches
-            quiet, ends = prop.quiet_steps(region, z, min(BLOCK, t_grid.size - k))
-            if quiet:
-                ends = ends[:quiet]
-                if t_gust:
-                    ends[:, n], ends[:, n + 1] = 1.0, 0.0  # as below: the passed gust's generator is reset
-                samples[k : k + quiet] = ends
-                regions.extend([region] * quiet)
-                z, t, immediate = ends[-1].copy(), t_grid[k + quiet - 1], 0
-                k += quiet
-                continue
-        target = t_grid[k]
-        while t < target - 1e-15:
-            phase = t < t_gust
-            end = min(target, t_gust) if phase else target
-            tau = end - t
-            key = (region, phase)
-            path = prop.path(key, tau, z)
-            crossing = prop.first_crossing(key, z, path, tau)
-            if crossing is None:
-                z, t = path[-1], end
-                immediate = 0
-                continue
-            s, entered = crossing[0], crossing[1].entered
-            immediate = immediate + 1 if s == 0.0 else 0
-            if immediate > 8:
-                raise InputError(
-                    "simulation",
-                    f"the motion slides on a switching surface at t = {t:.6g} s ({region} -> {entered}), "
-                    "which the piecewise-linear simulation does not model",
-                )
-            z = prop.advance(key, np.array([s]), z)[0]
-            t += s
-            if entered[0] != region[0]:
-                switches.append(t)
-            region = entered
-        if t_gust and t >= t_gust:
-            z[n], z[n + 1] = 1.0, 0.0  # the gust has passed: its generator no longer matters
-        samples[k] = z
-        regions.append(region)
-        k += 1
-    return resume if resume is not None else Resume(k, z.copy(), region, t, immediate, len(switches))
+    short (every pass before it is the same on both grids).
+
+    The loop is compiled (:func:`aselin.sim.kernel.run`); this function gives it each piece's
+    matrices as it reaches them, and takes the step to a sample itself where a piece's
+    exponential is not its modes' (scipy's expm)."""
+    prop, start = loop.prop, loop.resume
+    tables = prop.tables
+    state = start.z.copy()
+    ints = np.zeros(len(kernel.INTS), dtype=np.int64)
+    ints[kernel.K], ints[kernel.REGION], ints[kernel.IMMEDIATE] = (
+        start.k,
+        kernel.region_id(start.region),
+        start.immediate,
+    )
+    floats = np.array([start.t, 0.0])
+    resume_z = np.empty_like(state)
+    regions = np.empty(t_grid.size, dtype=np.int64)
+    switches = np.empty(64)
+    n, t_gust = prop.pieces.n, loop.t_gust
+    grid = (t_grid, float(t_gust), float(prop.dt), n, SUBSTEPS, BLOCK)
+    while True:
+        code = kernel.run((state, ints, floats, resume_z), grid, (loop.samples, regions, switches), tables.arrays())
+        if code == kernel.DONE:
+            break
+        if code == kernel.NEED:
+            tables.prepare(int(ints[kernel.ASKED]))
+        elif code == kernel.FULL:
+            switches = np.concatenate([switches, np.empty(switches.size)])
+        elif code == kernel.SLIDING:
+            raise InputError(
+                "simulation",
+                f"the motion slides on a switching surface at t = {floats[kernel.T]:.6g} s "
+                f"({kernel.region_of(int(ints[kernel.REGION]))} -> {kernel.region_of(int(ints[kernel.ASKED]))}), "
+                "which the piecewise-linear simulation does not model",
+            )
+        else:  # FALLBACK: the rest of the step to sample k here
+            switches = _interpreted_sample(loop, t_grid, (state, ints, floats), regions, switches)
+    k = int(ints[kernel.K])
+    loop.regions.extend(kernel.region_of(int(r)) for r in regions[start.k : k])
+    before = len(loop.switches)
+    loop.switches.extend(float(x) for x in switches[: ints[kernel.COUNT]])
+    if ints[kernel.RESUME_SET]:
+        return Resume(
+            int(ints[kernel.RESUME_K]), resume_z, kernel.region_of(int(ints[kernel.RESUME_REGION])),
+            float(floats[kernel.RESUME_T]), int(ints[kernel.RESUME_IMMEDIATE]), before + int(ints[kernel.RESUME_COUNT]),
+        )  # fmt: skip
+    region = kernel.region_of(int(ints[kernel.REGION]))
+    return Resume(k, state.copy(), region, float(floats[kernel.T]), int(ints[kernel.IMMEDIATE]), len(loop.switches))
+
+
+def _interpreted_sample(
+    loop: Loop,
+    t_grid: np.ndarray,
+    carried: tuple[np.ndarray, np.ndarray, np.ndarray],
+    regions: np.ndarray,
+    switches: np.ndarray,
+) -> np.ndarray:
+    """The step to the compiled loop's next sample from its carried state (z, its integers and
+    floats), interpreted (scipy's expm where a piece has no modes); the carried state moved past
+    it. Returns the switches' array (grown if full)."""
+    state, ints, floats = carried
+    prop, t_gust = loop.prop, loop.t_gust
+    n, k = prop.pieces.n, int(ints[kernel.K])
+    z, t = state.copy(), float(floats[kernel.T])
+    region, immediate, count = (
+        kernel.region_of(int(ints[kernel.REGION])),
+        int(ints[kernel.IMMEDIATE]),
+        int(ints[kernel.COUNT]),
+    )
+    target = t_grid[k]
+    while t < target - 1e-15:
+        phase = t < t_gust
+        end = min(target, t_gust) if phase else target
+        tau = end - t
+        key = (region, phase)
+        path = prop.path(key, tau, z)
+        crossing = prop.first_crossing(key, z, path, tau)
+        if crossing is None:
+            z, t = path[-1], end
+            immediate = 0
+            continue
+        s, entered = crossing[0], crossing[1].entered
+        immediate = immediate + 1 if s == 0.0 else 0
+        if immediate > 8:
+            raise InputError(
+                "simulation",
+                f"the motion slides on a switching surface at t = {t:.6g} s ({region} -> {entered}), "
+                "which the piecewise-linear simulation does not model",
+            )
+        z = prop.advance(key, np.array([s]), z)[0]  # (at s = 0 too, as the compiled loop)
+        t += s
+        if entered[0] != region[0]:
+            if count >= switches.size:
+                switches = np.concatenate([switches, np.empty(switches.size)])
+            switches[count] = t
+            count += 1
+        region = entered
+    if t_gust and t >= t_gust:
+        z[n], z[n + 1] = 1.0, 0.0  # the gust has passed: its generator no longer matters
+    loop.samples[k] = z
+    regions[k] = kernel.region_id(region)
+    state[:] = z
+    ints[kernel.K], ints[kernel.REGION], ints[kernel.IMMEDIATE] = k + 1, kernel.region_id(region), immediate
+    ints[kernel.COUNT], ints[kernel.WITHIN] = count, 0
+    floats[kernel.T] = t
+    return switches
+
+
+class _Tables:
+    """A propagator's pieces as the compiled loop reads them: per slot (a region before or after
+    the gust, :mod:`aselin.sim.kernel`) its step and block exponentials, its modes and its
+    switching surfaces, stacked; prepared as the loop reaches each."""
+
+    def __init__(self, prop: Propagator) -> None:
+        self.prop = prop
+        self.slots = np.full(2 * 27, -1, dtype=np.int64)
+        self._rows: list[tuple] = []
+        self._arrays: tuple | None = None
+
+    def prepare(self, slot: int) -> None:
+        prop = self.prop
+        region, phase = kernel.region_of(slot // 2), bool(slot % 2)
+        key = (region, phase)
+        m = prop.system(key)
+        nz = m.shape[0]
+        step = prop.step(key)
+        block = prop.block(region, BLOCK) if not phase else np.zeros((BLOCK * SUBSTEPS * nz, nz))
+        modes = prop.modes(key)
+        if modes is None:
+            lam, v, inverse = np.zeros(nz, complex), np.zeros((nz, nz), complex), np.zeros((nz, nz), complex)
+        else:
+            lam, v, inverse = (np.asarray(x, dtype=complex) for x in modes)
+        found, f_all, edges, sides = prop.watched(region)
+        count = len(found)
+        surfaces, fm = np.zeros((kernel.MAX_SURFACES, nz)), np.zeros((kernel.MAX_SURFACES, nz))
+        pad_edges, pad_sides = np.zeros(kernel.MAX_SURFACES), np.zeros(kernel.MAX_SURFACES)
+        entered = np.zeros(kernel.MAX_SURFACES, dtype=np.int64)
+        surfaces[:count], fm[:count] = f_all, f_all @ m
+        pad_edges[:count], pad_sides[:count] = edges, sides
+        entered[:count] = [kernel.region_id(x.entered) for x in found]
+        self._rows.append(
+            (step, block, lam, v, inverse, modes is not None, surfaces, fm, pad_edges, pad_sides, entered, count)
+        )
+        self.slots[slot] = len(self._rows) - 1
+        self._arrays = None
+
+    def arrays(self) -> tuple:
+        """(slots, step, blocks, lam, v, inverse, has_modes, surfaces, fm, edges, sides, entered, counts)."""
+        if self._arrays is None:
+            if not self._rows:
+                nz = self.prop.pieces.n + EXTRA
+                empty = (
+                    np.zeros((0, SUBSTEPS * nz, nz)), np.zeros((0, BLOCK * SUBSTEPS * nz, nz)),
+                    np.zeros((0, nz), complex), np.zeros((0, nz, nz), complex), np.zeros((0, nz, nz), complex),
+                    np.zeros(0, dtype=np.bool_), np.zeros((0, kernel.MAX_SURFACES, nz)),
+                    np.zeros((0, kernel.MAX_SURFACES, nz)), np.zeros((0, kernel.MAX_SURFACES)),
+                    np.zeros((0, kernel.MAX_SURFACES)), np.zeros((0, kernel.MAX_SURFACES), dtype=np.int64),
+                    np.zeros(0, dtype=np.int64),
+                )  # fmt: skip
+                self._arrays = (self.slots, *empty)
+            else:
+                columns = list(zip(*self._rows, strict=True))
+                stacked = [np.ascontiguousarray(np.stack(c)) for c in columns[:5]]
+                has_modes = np.array(columns[5], dtype=np.bool_)
+                rest = [np.ascontiguousarray(np.stack(c)) for c in columns[6:11]]
+                counts = np.array(columns[11], dtype=np.int64)
+                self._arrays = (self.slots, *stacked, has_modes, *rest, counts)
+        return self._arrays
