@@ -10,7 +10,7 @@ export MPLBACKEND := Agg
 # slow to a crawl when two jobs share the machine. Set it in the environment to override.
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: report test lint docs benchmark mutation clean
+.PHONY: report test validate lint docs benchmark mutation clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -27,7 +27,12 @@ report: $(STAMP)
 	$(BIN)/aselin report designs/baseline.toml --out reports/baseline --workers $(REPORT_WORKERS)
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -n 2 --dist loadgroup
+	$(BIN)/python -m pytest -n 2 --dist loadgroup -m "not slow"
+
+# The long validation runs (the whole baseline report, the comparison report, the EMA's limits
+# past flutter, ...): marked slow, run by CI after make test.
+validate: $(STAMP)
+	$(BIN)/python -m pytest -n 2 --dist loadgroup -m slow
 
 lint: $(STAMP)
 	$(BIN)/ruff check aselin tests benchmarks

@@ -28,8 +28,8 @@ from aselin.errors import InputError
 
 from ..conftest import DESIGNS
 
-# On the worker of the baseline report's fixture (tests/report/test_report.py), which computes
-# the allowance of the baseline's EMA (memoised in a process): one computation for both.
+# With the baseline report's fixture (tests/report/test_report.py, make validate), on its worker:
+# it computes the allowance of the baseline's EMA (memoised in a process).
 pytestmark = pytest.mark.xdist_group("baseline_report")
 
 CRITERION_KEYS = {"name", "source", "required", "achieved", "passes"}

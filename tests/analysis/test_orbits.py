@@ -220,6 +220,7 @@ def _assert_json_holds_the_orbits(result, limits: bool) -> None:
         assert p["linearly_unstable"] == (o.speed in result.df.unstable_speeds)
 
 
+@pytest.mark.slow
 def test_the_emas_limits_bound_a_stable_cycle_past_linear_flutter(baseline):
     """Continued past the linear flutter speed (77.5 m/s), the EMA's 5.5 Hz branch holds stable
     orbits 10 % above it only with its current and speed limits (there: a simulation from it stays,

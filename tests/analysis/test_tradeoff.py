@@ -19,8 +19,8 @@ from ..conftest import DESIGNS
 
 matplotlib.use("Agg")
 
-# On the worker of the baseline report's fixture (tests/report/test_report.py), which computes
-# the trade-off's NLPs at 1 and 3 Hz (the loop designs are memoised in a process): one computation for both.
+# With the baseline report's fixture (tests/report/test_report.py, make validate), on its worker:
+# it computes the trade-off's NLPs at 1 and 3 Hz (the loop designs are memoised in a process).
 pytestmark = pytest.mark.xdist_group("baseline_report")
 
 

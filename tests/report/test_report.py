@@ -16,8 +16,9 @@ from aselin.sim.freeplay import simulate_freeplay
 
 from ..conftest import binary_divergence_speed, reversal_speed_by_hand
 
-# One report for the whole module: xdist keeps these tests on one worker.
-pytestmark = pytest.mark.xdist_group("baseline_report")
+# One report for the whole module: xdist keeps these tests on one worker. The whole baseline
+# report is a long run: make validate (and CI) runs it, not make test.
+pytestmark = [pytest.mark.xdist_group("baseline_report"), pytest.mark.slow]
 
 ACTUATOR_FIGURES = {
     "fig_ema_speed_loop_root_locus.png",

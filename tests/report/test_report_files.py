@@ -32,6 +32,7 @@ def comparison(tmp_path_factory, literature):
         return write_comparison(literature, stiff, tmp_path_factory.mktemp("compare") / "cmp", settings=LIGHT)
 
 
+@pytest.mark.slow
 def test_failed_report_leaves_the_previous_one(comparison, binary, tmp_path, monkeypatch):
     out = tmp_path / "rep"
     shutil.copytree(comparison, out)  # an earlier aselin report, with its marker
@@ -51,6 +52,7 @@ def test_failed_report_leaves_the_previous_one(comparison, binary, tmp_path, mon
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]  # no temporary left behind
 
 
+@pytest.mark.slow
 def test_compare_report(comparison):
     out = comparison
     assert {p.name for p in out.iterdir()} >= {
@@ -84,6 +86,7 @@ def test_compare_folders_are_never_the_reports_own_names(binary):
     assert _folders(named("a"), named("b")) == ("a", "b")
 
 
+@pytest.mark.slow
 def test_a_report_on_two_worker_processes_is_the_in_process_one_to_the_byte(binary, tmp_path, monkeypatch):
     """The binary design's report rendered twice, in this process (``--workers 0``) and as
     ``aselin report`` does by default (workers None: one per core, here 2 cores; issue 17's
