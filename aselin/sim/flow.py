@@ -583,7 +583,7 @@ class _Tables:
 
     def __init__(self, prop: Propagator) -> None:
         self.prop = prop
-        self.slots = np.full(2 * 27, -1, dtype=np.int64)
+        self.slots = np.full(2 * kernel.REGIONS, -1, dtype=np.int64)
         self._rows: list[tuple] = []
         self._arrays: tuple | None = None
 

@@ -31,6 +31,7 @@ __all__ = [
     "INTS",
     "MAX_SURFACES",
     "NEED",
+    "REGIONS",
     "SLIDING",
     "cubic_root",
     "region_id",
@@ -39,6 +40,7 @@ __all__ = [
 ]
 
 DONE, NEED, FALLBACK, SLIDING, FULL = 0, 1, 2, 3, 4  # what a call of :func:`run` ends on
+REGIONS = 27  # (freeplay, speed limit, current limit), each -1, 0 or 1
 MAX_SURFACES = 6  # a region's switching surfaces: the gap's two edges, each limit's two sides
 # The carried state, by index: INTS k (the next sample), region, immediate (switchings in a row
 # at s = 0), switches (recorded in this call's array), resume_set, the resume's k, region,
@@ -312,7 +314,7 @@ def precompile() -> None:
     grid = (empty, 0.0, 1.0, 1, 1, 1)
     output = (np.zeros((0, nz)), np.zeros(0, dtype=np.int64), np.zeros(1))
     tables = (
-        np.full(54, -1, dtype=np.int64), np.zeros((slots, nz, nz)), np.zeros((slots, nz, nz)),
+        np.full(2 * REGIONS, -1, dtype=np.int64), np.zeros((slots, nz, nz)), np.zeros((slots, nz, nz)),
         np.zeros((slots, nz), complex), np.zeros((slots, nz, nz), complex), np.zeros((slots, nz, nz), complex),
         np.zeros(slots, dtype=np.bool_), np.zeros((slots, MAX_SURFACES, nz)), np.zeros((slots, MAX_SURFACES, nz)),
         np.zeros((slots, MAX_SURFACES)), np.zeros((slots, MAX_SURFACES)),

@@ -28,9 +28,8 @@ from aselin.errors import InputError
 
 from ..conftest import DESIGNS
 
-# With the baseline report's fixture (tests/report/test_report.py, make validate), on its worker:
-# it computes the allowance of the baseline's EMA (memoised in a process).
-pytestmark = pytest.mark.xdist_group("baseline_report")
+# The module's tests on one xdist worker: they share the baseline EMA's allowance (memoised in a process).
+pytestmark = pytest.mark.xdist_group("allowance")
 
 CRITERION_KEYS = {"name", "source", "required", "achieved", "passes"}
 

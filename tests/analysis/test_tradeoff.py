@@ -19,9 +19,8 @@ from ..conftest import DESIGNS
 
 matplotlib.use("Agg")
 
-# With the baseline report's fixture (tests/report/test_report.py, make validate), on its worker:
-# it computes the trade-off's NLPs at 1 and 3 Hz (the loop designs are memoised in a process).
-pytestmark = pytest.mark.xdist_group("baseline_report")
+# The module's tests on one xdist worker: they share the front's NLPs (memoised in a process).
+pytestmark = pytest.mark.xdist_group("tradeoff")
 
 
 @pytest.fixture(scope="module")
