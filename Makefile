@@ -19,8 +19,8 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -c 'import aselin.sim.kernel as k; k.precompile()'  # the simulation's compiled loop, once
 	touch $(STAMP)
 
-# The report's parts side by side on local worker processes: 116 s instead of 203 s on 2 cores,
-# every file the same to the byte. REPORT_WORKERS=0 renders it in this process, one part after another.
+# The report's parts side by side on local worker processes: 131 s instead of 225 s on 2 cores
+# (benchmarks/report_benchmark.py, 2026-12-23), every file the same to the byte. REPORT_WORKERS=0 renders it in this process, one part after another.
 REPORT_WORKERS ?= 2
 
 report: $(STAMP)

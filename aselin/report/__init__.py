@@ -157,8 +157,9 @@ _PARTS: dict[str, Callable[..., object]] = {
     "benchmarks": benchmarks_section,
 }
 # On worker processes the longest parts go first, so that the last ones to start are short. The
-# baseline's in make report, in process on 2 cores [s]: loops_flutter 72, freeplay 66, flutter (with
-# the actuators) 25, benchmarks 20, literature 8, aerodynamics 7, failure 6 (203 in all).
+# baseline's, in process on 2 cores (2026-12-23) [s]: loops_flutter 52 (100 with its loop gains
+# designed afresh), freeplay 84, benchmarks 22, flutter (with the actuators) 19, clearance 17,
+# failure 6, aerodynamics 6, literature 5.
 _LONGEST_FIRST = (
     "loops_flutter", "freeplay", "flutter", "benchmarks", "clearance", "literature", "aerodynamics", "failure",
 )  # fmt: skip
