@@ -13,6 +13,11 @@ starts settle, each orbit with its Floquet multipliers; no continuation), the EM
 Issue 15's target, 20 times faster than the one-start simulation sweep, held while the method did
 not simulate; it now contains the four-start sweep (short where a start comes to rest or onto an
 orbit in 3 s), and the target is that it costs no more than that sweep alone.
+
+Since 2026-12-23 the simulation's event loop is compiled (aselin/sim/kernel.py), about 4 times
+faster on this sweep, and the DF's lead over it fell below issue 5's 100 times (26 times with one
+start, 114 with four): the DF is as fast as it was (0.28 s); the alternative it is measured
+against is faster. The target is kept as it was set, and missed.
 """
 
 from __future__ import annotations
