@@ -348,3 +348,25 @@ def test_a_run_carried_on_is_the_run_to_that_time_to_the_bit(baseline, kind, sta
     _same_response(on.extended(t_end).response, whole)  # carried on to where it is: the same
     with pytest.raises(ValueError, match="t_end: got 1, expected no earlier than the run's"):
         on.extended(1.0)
+
+
+@pytest.mark.parametrize(("actuator", "gust"), [("ema", 6.0), ("sha", 0.0)])
+def test_the_compiled_loop_is_the_interpreted_one(baseline, monkeypatch, actuator, gust):
+    """With no piece's exponential from its modes, the compiled event loop (aselin/sim/kernel.py)
+    hands every part step and switching to the interpreted one, which takes them with scipy's
+    expm: the same motion, gust, EMA limits and every gap switching included, to round-off."""
+    from aselin.sim import flow
+
+    design = baseline.with_values({"freeplay.gap_deg": 0.5})
+    kwargs = {"actuator": actuator, "beta0": np.radians(0.6), "gust_amplitude": gust or None, "t_end": 2.0}
+    compiled = simulate_freeplay(design, 55.0, **kwargs)
+    monkeypatch.setattr(flow.Propagator, "modes", lambda self, key: None)
+    handed, interpreted_sample = [], flow._interpreted_sample
+    monkeypatch.setattr(flow, "_interpreted_sample", lambda *args: handed.append(1) or interpreted_sample(*args))
+    interpreted = simulate_freeplay(design, 55.0, **kwargs)
+    assert len(handed) >= compiled.switches.size  # every switching's step taken interpreted
+    assert compiled.switches.size == interpreted.switches.size > 10
+    np.testing.assert_allclose(interpreted.switches, compiled.switches, rtol=0, atol=1e-9)
+    for signal in ("z_tip", "theta_tip", "beta", "relative"):
+        a, b = getattr(interpreted, signal), getattr(compiled, signal)
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-7 * np.abs(b).max())
