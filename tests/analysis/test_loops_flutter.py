@@ -118,6 +118,7 @@ def test_a_flutter_requirement_is_met_on_the_independent_sweep(baseline):
     assert r.gains.speed_ki < plain.gains.speed_ki
 
 
+@pytest.mark.slow
 def test_a_damping_requirement_holds_on_the_independent_sweep(baseline):
     """min_damping = 0.005 up to 70 m/s (the plain gains damp the bending mode only 0.001 at rest):
     every oscillatory root of the tracked sweep of the designed gains, 400 speeds from 0 to 70 m/s,

@@ -84,6 +84,7 @@ def _same(a: list[dict], b: list[dict]) -> bool:
     )
 
 
+@pytest.mark.slow
 def test_a_local_cluster_of_two_processes_gives_the_in_process_table(baseline, tmp_path, capfd):
     """A 2-D grid (CSV) and a random study (Parquet), each on Dask's LocalCluster (2 worker
     processes) and with workers=0: the same rows, to the last bit; and each flutter speed is
