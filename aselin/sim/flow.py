@@ -497,12 +497,8 @@ def propagate(loop: Loop, t_grid: np.ndarray) -> Resume:
         elif code == kernel.FULL:
             switches = np.concatenate([switches, np.empty(switches.size)])
         elif code == kernel.SLIDING:
-            raise InputError(
-                "simulation",
-                f"the motion slides on a switching surface at t = {floats[kernel.T]:.6g} s "
-                f"({kernel.region_of(int(ints[kernel.REGION]))} -> {kernel.region_of(int(ints[kernel.ASKED]))}), "
-                "which the piecewise-linear simulation does not model",
-            )
+            region, entered = kernel.region_of(int(ints[kernel.REGION])), kernel.region_of(int(ints[kernel.ASKED]))
+            raise _sliding(float(floats[kernel.T]), region, entered)
         else:  # FALLBACK: the rest of the step to sample k here
             switches = _interpreted_sample(loop, t_grid, (state, ints, floats), regions, switches)
     k = int(ints[kernel.K])
@@ -516,6 +512,15 @@ def propagate(loop: Loop, t_grid: np.ndarray) -> Resume:
         )  # fmt: skip
     region = kernel.region_of(int(ints[kernel.REGION]))
     return Resume(k, state.copy(), region, float(floats[kernel.T]), int(ints[kernel.IMMEDIATE]), len(loop.switches))
+
+
+def _sliding(t: float, region: Region, entered: Region) -> InputError:
+    """The refusal of a motion that switches at once, again and again, at ``t`` [s]."""
+    return InputError(
+        "simulation",
+        f"the motion slides on a switching surface at t = {t:.6g} s ({region} -> {entered}), "
+        "which the piecewise-linear simulation does not model",
+    )
 
 
 def _interpreted_sample(
@@ -552,11 +557,7 @@ def _interpreted_sample(
         s, entered = crossing[0], crossing[1].entered
         immediate = immediate + 1 if s == 0.0 else 0
         if immediate > 8:
-            raise InputError(
-                "simulation",
-                f"the motion slides on a switching surface at t = {t:.6g} s ({region} -> {entered}), "
-                "which the piecewise-linear simulation does not model",
-            )
+            raise _sliding(t, region, entered)
         z = prop.advance(key, np.array([s]), z)[0]  # (at s = 0 too, as the compiled loop)
         t += s
         if entered[0] != region[0]:
