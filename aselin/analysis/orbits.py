@@ -143,6 +143,52 @@ class _Pass:
     points: np.ndarray = field(repr=False, default=None)  # (k, N) the exact solution at the watch points on the way
 
 
+class _Steps:
+    """A piece's exact solution at CHUNK steps of h from any state, and exp(M t) within them: from
+    M's modes where they hold (:meth:`aselin.sim.flow.Propagator.modes`; V exp(Lambda t) V^-1, two
+    products for the points, the crossing time from sums over the modes), else from exp(M h)'s
+    powers (one product gives the CHUNK points) and scipy's expm at a crossing."""
+
+    def __init__(self, m: np.ndarray, h: float, modes) -> None:
+        self.m, self.h, self.modes = m, h, modes
+        times = h * np.arange(1, CHUNK + 1)
+        if modes is not None:
+            lam, v, inverse = modes
+            with np.errstate(over="ignore", invalid="ignore"):  # a motion that overflows: trip says so
+                self.rates = np.exp(np.outer(times, lam))  # (CHUNK, N)
+                self.whole = ((v * self.rates[-1]) @ inverse).real
+            return
+        step = scipy.linalg.expm(m * h)
+        powers = np.empty((CHUNK, *step.shape))
+        powers[0], done = step, 1
+        with np.errstate(over="ignore", invalid="ignore"):
+            while done < CHUNK:  # by doubling: exp(M h)^(k + j) = exp(M h)^k exp(M h)^j, j = 1..k at once
+                more = min(done, CHUNK - done)
+                np.matmul(powers[done - 1], powers[:more], out=powers[done : done + more])
+                done += more
+        self.powers, self.whole = powers, powers[-1]
+
+    def path(self, z: np.ndarray) -> np.ndarray:
+        """The states (CHUNK, N) at h, 2 h, ... CHUNK h from z."""
+        if self.modes is None:
+            return self.powers @ z
+        _, v, inverse = self.modes
+        with np.errstate(over="ignore", invalid="ignore"):
+            return ((self.rates * (inverse @ z)) @ v.T).real
+
+    def crossing(self, j: int, start: np.ndarray, end: np.ndarray, surface) -> tuple[float, np.ndarray]:
+        """The time from the chunk's start at which the solution crosses ``surface`` within its step
+        j (from ``start`` to ``end``), and exp(M time)."""
+        if self.modes is None:
+            within, matrix = crossing_in(self.m, start, end, surface, self.h)
+            return j * self.h + within, matrix if j == 0 else matrix @ self.powers[j - 1]
+        within = crossing_in(self.m, start, end, surface, self.h, modes=self.modes)[0]
+        lam, v, inverse = self.modes
+        time = j * self.h + within
+        with np.errstate(over="ignore", invalid="ignore"):
+            return time, ((v * np.exp(lam * time)) @ inverse).real
+
+
 class _Flow:
     """The exact piecewise-linear flow of a design's hinge with freeplay at one airspeed, without
     gust or command."""
@@ -154,7 +200,7 @@ class _Flow:
         self.g = self.pieces.g
         self.delta = self.pieces.delta
         self._props: dict[float, Propagator] = {}
-        self._chunks: dict[Region, tuple[np.ndarray, np.ndarray]] = {}
+        self._chunks: dict[Region, _Steps] = {}
         self.step: float | None = None  # [s] between the points at which switchings are watched
 
     def propagator(self, dt: float) -> Propagator:
@@ -176,30 +222,20 @@ class _Flow:
     def field(self, region: Region, z: np.ndarray) -> np.ndarray:
         return (self.propagator(1.0).system((region, False)) @ z)[: self.n]
 
-    def _powers(self, region: Region) -> tuple[np.ndarray, np.ndarray]:
-        """The region's augmented matrix and exp(M h)^k for k = 1..CHUNK, stacked (one product then
-        gives the exact solution at CHUNK points); h is fixed at the flow's first trip."""
+    def _steps(self, region: Region) -> _Steps:
+        """The region's exact solution over CHUNK steps of h (fixed at the flow's first trip)."""
         if region not in self._chunks:
-            m = self.propagator(1.0).system((region, False))
-            step = scipy.linalg.expm(m * self.step)
-            powers = np.empty((CHUNK, *step.shape))
-            powers[0], done = step, 1
-            with np.errstate(over="ignore", invalid="ignore"):  # a motion that overflows: trip says so
-                while done < CHUNK:  # by doubling: exp(M h)^(k + j) = exp(M h)^k exp(M h)^j, j = 1..k at once
-                    more = min(done, CHUNK - done)
-                    np.matmul(powers[done - 1], powers[:more], out=powers[done : done + more])
-                    done += more
-            self._chunks[region] = (m, powers)
+            modes = self.propagator(self.step).modes((region, False))
+            self._chunks[region] = _Steps(self.propagator(1.0).system((region, False)), self.step, modes)
         return self._chunks[region]
 
     def _next_switch(self, region: Region, z: np.ndarray) -> tuple[tuple[float, object] | None, np.ndarray]:
         """The first switching surface the exact solution from z crosses within CHUNK steps: (time,
-        surface), or None (and then the state CHUNK steps on is the chunk's last point); and the
-        chunk's points before it."""
-        m, powers = self._powers(region)
+        surface, exp(M time)), or None; and the chunk's points (all of them, or those before it)."""
+        steps = self._steps(region)
         found, f_all, edges, sides = self.propagator(1.0).watched(region)
         with np.errstate(over="ignore", invalid="ignore"):  # a motion that overflows: trip reports it
-            path = powers @ z  # (CHUNK, N)
+            path = steps.path(z)  # (CHUNK, N)
             h = sides * (path @ f_all.T - edges)  # < 0 past a surface
         past = h < 0
         if not past.any():
@@ -213,13 +249,10 @@ class _Flow:
             h0 = surface.side * (float(surface.f @ z) - surface.edge)
             tol = max(1e-9 * abs(surface.edge), 64 * eps * float(np.abs(surface.f) @ np.abs(z)))
             if j == 0 and h0 <= tol:
-                time, matrix = 0.0, np.eye(m.shape[0])  # just entered through it, and leaving at once
+                time, matrix = 0.0, np.eye(steps.m.shape[0])  # just entered through it, and leaving at once
             else:
                 start = z if j == 0 else path[j - 1]
-                within, matrix = crossing_in(m, start, path[j], surface, self.step)
-                time = j * self.step + within
-                if j > 0:
-                    matrix = matrix @ powers[j - 1]
+                time, matrix = steps.crossing(j, start, path[j], surface)
             if best is None or time < best[0]:
                 best = (time, surface, matrix)
         return best, path[:j]
@@ -243,11 +276,11 @@ class _Flow:
         while t < horizon:
             switch, path = self._next_switch(region, z)
             record.append(path)
-            _, powers = self._powers(region)
             if switch is None:
+                whole = self._steps(region).whole
                 with np.errstate(over="ignore", invalid="ignore"):  # checked just below
-                    z, t = powers[-1] @ z, t + CHUNK * self.step
-                    phi = powers[-1][:n, :n] @ phi
+                    z, t = whole @ z, t + CHUNK * self.step
+                    phi = whole[:n, :n] @ phi
                 immediate = 0
                 if not np.all(np.isfinite(z)) or not np.all(np.isfinite(phi)):
                     raise OrbitError("orbit", f"the motion grows without bound at {self.speed:g} m/s")

@@ -429,11 +429,15 @@ class Propagator:
 
 def event_loop(
     prop: Propagator, z: np.ndarray, region: Region, t_grid: np.ndarray, t_gust: float
-) -> tuple[np.ndarray, list[Region], list[float]]:
+) -> tuple[np.ndarray, np.ndarray, list[float]]:
     """Propagate ``z`` over ``t_grid`` piece by piece, switching region at every surface crossed;
-    returns the samples, each sample's region and the times the gap opened or closed."""
-    loop = Loop(prop, t_gust, np.empty((t_grid.size, z.size)), [region], [], Resume(1, z, region, 0.0, 0, 0))
-    loop.samples[0] = z
+    returns the samples, each sample's region (by number, :func:`aselin.sim.kernel.region_id`) and
+    the times the gap opened or closed."""
+    loop = Loop(
+        prop, t_gust, np.empty((t_grid.size, z.size)), np.empty(t_grid.size, dtype=np.int64), [],
+        Resume(1, z, region, 0.0, 0, 0),
+    )  # fmt: skip
+    loop.samples[0], loop.regions[0] = z, kernel.region_id(region)
     propagate(loop, t_grid)
     return loop.samples, loop.regions, loop.switches
 
@@ -458,14 +462,14 @@ class Loop:
     prop: Propagator
     t_gust: float  # [s]
     samples: np.ndarray
-    regions: list[Region]
+    regions: np.ndarray  # each sample's region by number (kernel.region_id), allocated with the samples
     switches: list[float]
     resume: Resume
 
 
 def propagate(loop: Loop, t_grid: np.ndarray) -> Resume:
     """The event loop of :func:`event_loop` from ``loop.resume`` to the end of ``t_grid``, filling
-    ``loop.samples`` (allocated for the grid) and appending to its regions and switches. Returns
+    ``loop.samples`` and ``loop.regions`` (allocated for the grid) and appending to its switches. Returns
     where a longer grid (the same times, more of them) takes up again to give, to the bit, the run
     over it from the beginning: the first pass whose block of steps the grid's end may have cut
     short (every pass before it is the same on both grids).
@@ -484,7 +488,7 @@ def propagate(loop: Loop, t_grid: np.ndarray) -> Resume:
     )
     floats = np.array([start.t, 0.0])
     resume_z = np.empty_like(state)
-    regions = np.empty(t_grid.size, dtype=np.int64)
+    regions = loop.regions
     switches = np.empty(64)
     n, t_gust = prop.pieces.n, loop.t_gust
     grid = (t_grid, float(t_gust), float(prop.dt), n, SUBSTEPS, BLOCK)
@@ -502,7 +506,6 @@ def propagate(loop: Loop, t_grid: np.ndarray) -> Resume:
         else:  # FALLBACK: the rest of the step to sample k here
             switches = _interpreted_sample(loop, t_grid, (state, ints, floats), regions, switches)
     k = int(ints[kernel.K])
-    loop.regions.extend(kernel.region_of(int(r)) for r in regions[start.k : k])
     before = len(loop.switches)
     loop.switches.extend(float(x) for x in switches[: ints[kernel.COUNT]])
     if ints[kernel.RESUME_SET]:

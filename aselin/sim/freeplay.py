@@ -28,8 +28,9 @@ from aselin.models.freeplay import MAX_CYCLE_DEG, require_gap
 from aselin.models.roots import linearly_unstable
 from aselin.models.structure import structure_outputs
 from aselin.results import JsonResult
-from aselin.sim.flow import GAP, POSITIVE, SMALL_ANGLE, Loop, Pieces, Propagator, Region, Resume, propagate
+from aselin.sim.flow import GAP, POSITIVE, SMALL_ANGLE, Loop, Pieces, Propagator, Resume, propagate
 from aselin.sim.history import HISTORY, SIGNALS, Peaks, history_csv
+from aselin.sim.kernel import region_id, region_of
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -269,7 +270,7 @@ def freeplay_run(
     prop = Propagator(pieces, speed, dt, gust, (command_amplitude, 2 * np.pi * command_frequency_hz))
     z = _start(pieces, beta0, initial_state)
     region = pieces.initial_region(z, command_amplitude)
-    begun = Loop(prop, t_gust, z[None, :].copy(), [region], [], Resume(1, z, region, 0.0, 0, 0))
+    begun = Loop(prop, t_gust, z[None, :].copy(), np.array([region_id(region)]), [], Resume(1, z, region, 0.0, 0, 0))
     return FreeplayRun(design, kind, speed, command_amplitude, begun).extended(t_end)
 
 
@@ -298,7 +299,8 @@ class FreeplayRun:
             raise InputError("t_end", f"got {t_end:g}, expected no earlier than the run's {self.response.t[-1]:g} s")
         samples = np.empty((t_grid.size, loop.samples.shape[1]))
         samples[: start.k] = loop.samples[: start.k]
-        regions, switches = loop.regions[: start.k], loop.switches[: start.switches]
+        regions = np.empty(t_grid.size, dtype=np.int64)
+        regions[: start.k], switches = loop.regions[: start.k], loop.switches[: start.switches]
         carried = Loop(loop.prop, loop.t_gust, samples, regions, switches, start)
         carried = dataclasses.replace(carried, resume=propagate(carried, t_grid))
         return dataclasses.replace(self, loop=carried, response=self._response(t_end, t_grid, carried))
@@ -338,14 +340,14 @@ class FreeplayRun:
 
 
 def _region_output(
-    pieces: Pieces, samples: np.ndarray, regions: list[Region], name: str, command_amplitude: float
+    pieces: Pieces, samples: np.ndarray, regions: np.ndarray, name: str, command_amplitude: float
 ) -> np.ndarray:
-    """Output ``name`` of the model at each sample, each in the region it was in."""
+    """Output ``name`` of the model at each sample, each in the region it was in (``regions``: by
+    number, :func:`aselin.sim.kernel.region_id`)."""
     out = np.empty(samples.shape[0])
-    keys = np.array([9 * (r[0] + 1) + 3 * (r[1] + 1) + r[2] + 1 for r in regions])
-    for region in set(regions):
-        mask = keys == 9 * (region[0] + 1) + 3 * (region[1] + 1) + region[2] + 1
-        out[mask] = samples[mask] @ pieces.output(region, name, command_amplitude)
+    for number in np.unique(regions):
+        mask = regions == number
+        out[mask] = samples[mask] @ pieces.output(region_of(int(number)), name, command_amplitude)
     return out
 
 
@@ -354,7 +356,7 @@ def _ema_commands(
     kind: str,
     *,
     samples: np.ndarray,
-    regions: list[Region],
+    regions: np.ndarray,
     pieces: Pieces,
     command_amplitude: float,
 ) -> EmaCommands:
@@ -366,8 +368,8 @@ def _ema_commands(
     raw = np.column_stack(
         [_region_output(pieces, samples, regions, name, command_amplitude) for name in ("i_cmd_raw", "omega_cmd_raw")]
     )
-    # held: -1, 0 or +1 at each sample, the current's and the speed's
-    held = np.array([(r[2], r[1]) for r in regions], dtype=float)
+    # held: -1, 0 or +1 at each sample, the current's and the speed's (kernel.region_id's digits)
+    held = np.column_stack([regions % 3 - 1, (regions // 3) % 3 - 1]).astype(float)
     limits = np.array([ema.current_limit, ema.speed_limit])
     applied = np.where(held != 0, held * limits, raw)
     peaks = np.abs(raw).max(axis=0)
