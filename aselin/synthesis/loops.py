@@ -82,6 +82,10 @@ IPOPT_OPTIONS = {
     # NaN at a trial point only makes IPOPT backtrack; the result is measured again anyway
     "show_eval_warnings": False,
 }
+# IPOPT iterations of each start of a probe of the best achievable speed bandwidth: the feasible
+# probes of the baseline's infeasible 60 Hz converge in 13-26 from the scaled neighbour, the
+# infeasible ones take 100-150 to IPOPT's verdict
+PROBE_ITERATIONS = 60
 
 
 # --- the equations, once, on floats or CasADi symbols ---------------------------------
@@ -443,11 +447,13 @@ class _Solver:
 
 
 @functools.lru_cache(maxsize=8)
-def _solver(problem: LoopProblem) -> _Solver:
+def _solver(problem: LoopProblem, max_iter: int | None = None) -> _Solver:
+    """The plain NLP (IPOPT_OPTIONS; ``max_iter``: its iteration cap instead)."""
     z = ca.SX.sym("z", 5)
     wbs = ca.SX.sym("w_bs")
     eq, ineq = problem.constraints(z, wbs, CasadiOps)
-    nlp = ca.nlpsol("loops", "ipopt", {"x": z, "p": wbs, "f": -z[1], "g": ca.vertcat(*eq, *ineq)}, IPOPT_OPTIONS)
+    options = IPOPT_OPTIONS if max_iter is None else {**IPOPT_OPTIONS, "ipopt.max_iter": max_iter}
+    nlp = ca.nlpsol("loops", "ipopt", {"x": z, "p": wbs, "f": -z[1], "g": ca.vertcat(*eq, *ineq)}, options)
     return _Solver(problem, nlp, len(eq), len(ineq))
 
 
@@ -492,11 +498,17 @@ def _interrupt_afterwards():
 
 
 def _solve(
-    problem: LoopProblem, ema: Ema, load_inertia: float, speed_bandwidth_hz: float, starts: list | None = None
+    problem: LoopProblem,
+    ema: Ema,
+    load_inertia: float,
+    speed_bandwidth_hz: float,
+    starts: list | None = None,
+    *,
+    max_iter: int | None = None,
 ) -> tuple[np.ndarray, str, int, bool]:
-    """The NLP from each first guess in turn (``starts``, default :meth:`LoopProblem.starts`): the
-    first success, or the last failure."""
-    solver = _solver(problem)
+    """The NLP from each first guess in turn (``starts``, default :meth:`LoopProblem.starts`; each
+    at most ``max_iter`` iterations, default IPOPT_OPTIONS'): the first success, or the last failure."""
+    solver = _solver(problem, max_iter)
     wbs = 2 * np.pi * speed_bandwidth_hz
     wbp = 2 * np.pi * problem.targets.position_bandwidth_hz
     lbg = np.zeros(solver.n_eq + solver.n_ineq)
@@ -522,10 +534,11 @@ def _best_speed_bandwidth(problem: LoopProblem, ema: Ema, load_inertia: float) -
     Each probe starts first from the last feasible design, its speed loop scaled to the probe's
     bandwidth (K_p by the ratio, K_i by its square, the crossover by the ratio), then from the
     first of the rigid-body guesses: two starts instead of all six make an infeasible probe (each
-    start run to IPOPT's verdict) about 3 times cheaper. A feasible probe that both miss lowers
-    the estimate. The answer is then solved again as the design itself is (every first guess),
-    and lowered by 2 % steps until that succeeds (ten at most, then the first bandwidth): a target
-    set to it is met."""
+    start run to IPOPT's verdict) about 3 times cheaper; each start is given PROBE_ITERATIONS (a
+    feasible probe converges in 13-30 from the scaled design, an infeasible one runs to the cap).
+    A feasible probe that both miss lowers the estimate. The answer is then solved again as the
+    design itself is (every first guess), and lowered by 2 % steps until that succeeds (ten at
+    most, then the first bandwidth): a target set to it is met."""
     first, high = 1.5 * problem.targets.position_bandwidth_hz, problem.targets.speed_bandwidth_hz
     if first >= high:
         return None
@@ -537,7 +550,7 @@ def _best_speed_bandwidth(problem: LoopProblem, ema: Ema, load_inertia: float) -
         mid = float(np.sqrt(low * high))
         r = np.log(mid / low)
         starts = [z + np.array([r, 2 * r, 0.0, r, 0.0]), problem.starts(ema, load_inertia, 2 * np.pi * mid)[0]]
-        found, _, _, ok = _solve(problem, ema, load_inertia, mid, starts=starts)
+        found, _, _, ok = _solve(problem, ema, load_inertia, mid, starts=starts, max_iter=PROBE_ITERATIONS)
         low, high, z = (mid, high, found) if ok else (low, mid, z)
     for _ in range(10):  # at most 20 % lower; else the first, which every first guess met
         if low <= first:

@@ -291,7 +291,8 @@ def _fake_search(monkeypatch, *, warm: bool, resolves_failing: int = 0, target: 
 
     calls = []
 
-    def solve(problem, ema, inertia, f, starts=None):
+    def solve(problem, ema, inertia, f, starts=None, *, max_iter=None):
+        assert max_iter == (None if starts is None else loops.PROBE_ITERATIONS)  # probes are capped, designs not
         calls.append((f, starts is None))
         if starts is None:  # the first design, or a re-solve of the answer: from every first guess
             resolves = sum(1 for _, every in calls[1:] if every)  # this one's number (0: the first design)
