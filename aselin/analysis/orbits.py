@@ -2,7 +2,8 @@
 Floquet stability, continuation in airspeed (issue 15, docs/reference.md).
 
 Between switchings each piece is linear and propagated exactly (matrix exponentials, as in
-:mod:`aselin.sim.freeplay`); every switching instant is root-found on that exact solution. A
+:mod:`aselin.sim.freeplay`: from each piece's modes, in a compiled loop, :func:`aselin.sim.kernel.trip`);
+every switching instant is root-found on that exact solution. A
 periodic orbit is a fixed point of the return map P to the Poincaré section Delta = +delta,
 crossed into contact (the gap closing on its positive edge). Its Jacobian is exact too:
 
@@ -34,6 +35,7 @@ from aselin.design import Design, check_design, freeplay_hinge
 from aselin.errors import AIRSPEED, InputError
 from aselin.models.freeplay import MAX_CYCLE_DEG, require_gap
 from aselin.results import JsonResult
+from aselin.sim import kernel
 from aselin.sim.flow import (
     EXTRA,
     GAP,
@@ -189,6 +191,68 @@ class _Steps:
             return time, ((v * np.exp(lam * time)) @ inverse).real
 
 
+def _trip_record(n: int, nz: int, passes: int, points: int) -> tuple[np.ndarray, ...]:
+    """The compiled trip's output arrays (:func:`aselin.sim.kernel.trip`): room for ``passes``
+    returns and ``points`` recorded states."""
+    return (
+        np.zeros(passes), np.zeros((passes, nz)), np.zeros((passes, n, n)), np.zeros((passes, n)),
+        np.zeros((passes, n)), np.zeros(passes, dtype=np.int64), np.zeros(passes, dtype=np.int64),
+        np.zeros((points, nz)), np.zeros(6, dtype=np.int64),
+    )  # fmt: skip
+
+
+class _TripTables:
+    """A flow's regions as the compiled trip reads them (:func:`aselin.sim.kernel.trip`): per
+    slot M, its modes and its switching surfaces, in arrays of room for ROOM slots (grown by
+    doubling); each prepared when the trip first reaches it."""
+
+    ROOM = 4
+
+    def __init__(self, flow: _Flow) -> None:
+        self.flow = flow
+        self.slots = np.full(kernel.REGIONS, -1, dtype=np.int64)
+        self.count = 0
+        self._arrays: tuple | None = None
+
+    def _room(self, nz: int) -> None:
+        """Arrays for twice the slots (ROOM at first), the prepared ones copied."""
+        size, surfaces = max(self.ROOM, 2 * self.count), kernel.MAX_SURFACES
+        arrays = (
+            self.slots, np.zeros(size, dtype=np.bool_), np.zeros((size, nz), complex),
+            np.zeros((size, nz, nz), complex), np.zeros((size, nz, nz), complex), np.zeros((size, nz, nz)),
+            np.zeros((size, surfaces, nz)), np.zeros((size, surfaces, nz)), np.zeros((size, surfaces)),
+            np.zeros((size, surfaces)), np.zeros((size, surfaces), dtype=np.int64), np.zeros(size, dtype=np.int64),
+        )  # fmt: skip
+        if self._arrays is not None:
+            for new, old in zip(arrays[1:], self._arrays[1:], strict=True):
+                new[: self.count] = old[: self.count]
+        self._arrays = arrays
+
+    def prepare(self, number: int) -> None:
+        flow, region = self.flow, kernel.region_of(number)
+        prop = flow.propagator(flow.step)
+        m = prop.system((region, False))
+        if self._arrays is None or self.count == self._arrays[1].size:
+            self._room(m.shape[0])
+        _, has_modes, lam, v, inverse, matrices, surfaces, fm, edges, sides, entered, counts = self._arrays
+        k = self.count
+        modes = prop.modes((region, False))
+        has_modes[k], matrices[k] = modes is not None, m
+        if modes is not None:
+            lam[k], v[k], inverse[k] = modes
+        found, f_all, f_edges, f_sides = prop.watched(region)
+        count = counts[k] = len(found)
+        surfaces[k, :count], fm[k, :count] = f_all, f_all @ m
+        edges[k, :count], sides[k, :count] = f_edges, f_sides
+        entered[k, :count] = [kernel.region_id(x.entered) for x in found]
+        self.slots[number] = k
+        self.count += 1
+
+    def arrays(self) -> tuple:
+        """(slots, has_modes, lam, v, inverse, m, surfaces, f M, edges, sides, entered, counts)."""
+        return self._arrays
+
+
 class _Flow:
     """The exact piecewise-linear flow of a design's hinge with freeplay at one airspeed, without
     gust or command."""
@@ -202,6 +266,8 @@ class _Flow:
         self._props: dict[float, Propagator] = {}
         self._chunks: dict[Region, _Steps] = {}
         self.step: float | None = None  # [s] between the points at which switchings are watched
+        self._tables = _TripTables(self)
+        self._record = _trip_record(self.n, self.n + EXTRA, 8, 4096)
 
     def propagator(self, dt: float) -> Propagator:
         if dt not in self._props:
@@ -260,10 +326,60 @@ class _Flow:
     def trip(self, x0: np.ndarray, period_guess: float, returns: int | None = None) -> _Pass:
         """From x0 on the section (entering contact) to its ``returns``-th return to the section,
         exactly; with ``returns`` None, to the return nearest ``period_guess`` after it (an orbit
-        whose harmonics close the gap twice a period crosses the section twice)."""
-        n = self.n
+        whose harmonics close the gap twice a period crosses the section twice).
+
+        The trip is compiled (:func:`aselin.sim.kernel.trip`) on each region's modes, prepared as
+        it reaches them; where a piece has none (a defective or ill-conditioned matrix) it is taken
+        here instead (:meth:`interpreted_trip`), with the powers of exp(M h) and scipy's expm."""
         if not (np.isfinite(period_guess) and period_guess > 0) or not np.all(np.isfinite(x0)):
             raise OrbitError("orbit", f"no period to follow at {self.speed:g} m/s (the start is not an orbit's)")
+        if self.step is None:
+            self.step = period_guess / (STEPS_PER_PERIOD * SUBSTEPS)
+        z = self.augmented(x0)
+        region = kernel.region_id(self.start_region(z))
+        horizon = 4.0 * period_guess if returns is not None else 1.6 * period_guess
+        grid = (float(self.step), float(horizon), 0 if returns is None else int(returns), self.n, CHUNK)
+        out = self._record
+        if self._tables.slots[region] < 0:
+            self._tables.prepare(region)
+        while True:
+            code = kernel.trip((z, region), grid, self._tables.arrays(), out)
+            if code == kernel.NEED:
+                self._tables.prepare(int(out[8][kernel.TRIP_ASKED]))
+            elif code == kernel.FULL:
+                self._record = out = _trip_record(self.n, z.size, 2 * out[0].size, 2 * out[7].shape[0])
+            else:
+                break
+        if code == kernel.FALLBACK:
+            return self.interpreted_trip(x0, period_guess, returns)
+        if code == kernel.SLIDING:
+            raise OrbitError("orbit", f"the motion slides on a switching surface at {self.speed:g} m/s")
+        if code == kernel.OVERFLOW:
+            raise OrbitError("orbit", f"the motion grows without bound at {self.speed:g} m/s")
+        t, ends, phis, minus, plus, switchings, counts, points, ints = out
+        found = [
+            _Pass(float(t[k]), ends[k].copy(), phis[k].copy(), minus[k].copy(), plus[k].copy(), int(switchings[k]),
+                  k + 1, points[: counts[k]].copy())
+            for k in range(int(ints[kernel.TRIP_FOUND]))
+        ]  # fmt: skip
+        if code == kernel.DONE:
+            return found[-1]
+        return self._nearest([] if returns is not None else found, period_guess, horizon)
+
+    def _nearest(self, found: list[_Pass], period_guess: float, horizon: float) -> _Pass:
+        """Of the returns found within the horizon, the one whose period is nearest ``period_guess``
+        (none: refused; a trip that was asked for a number of returns passes none)."""
+        if found:
+            return min(found, key=lambda p: abs(p.period - period_guess))
+        raise OrbitError(
+            "orbit",
+            f"the motion does not return to the gap's edge within {horizon / period_guess:.1f} periods at "
+            f"{self.speed:g} m/s",
+        )
+
+    def interpreted_trip(self, x0: np.ndarray, period_guess: float, returns: int | None = None) -> _Pass:
+        """:meth:`trip`, interpreted: each chunk's points from the modes or exp(M h)'s powers."""
+        n = self.n
         if self.step is None:
             self.step = period_guess / (STEPS_PER_PERIOD * SUBSTEPS)
         z = self.augmented(x0)
@@ -301,13 +417,7 @@ class _Flow:
                     return found[-1]
             phi = phi + np.outer(f_plus - f_minus, normal @ phi) / (normal @ f_minus)  # saltation
             region = surface.entered
-        if returns is None and found:
-            return min(found, key=lambda p: abs(p.period - period_guess))
-        raise OrbitError(
-            "orbit",
-            f"the motion does not return to the gap's edge within {horizon / period_guess:.1f} periods at "
-            f"{self.speed:g} m/s",
-        )
+        return self._nearest([] if returns is not None else found, period_guess, horizon)
 
     def samples(self, x0: np.ndarray, period: float, count: int = SAMPLES) -> np.ndarray:
         """The orbit's augmented state at ``count`` + 1 instants over one period."""

@@ -110,6 +110,7 @@ def crossing_in(
 # The part of a step at a switching takes exp(M s) from M's eigenvectors where they reproduce scipy's
 # expm to this (relative to its largest entry): a product instead of a Pade approximant
 EIGEN_AGREEMENT = 1e-11
+MODES_CONDITION = 1e8  # V's condition number above which a piece's modes are not used
 SMALL_ANGLE = 1.6  # [rad] (about 90 deg): the largest initial surface rotation accepted
 SUBSTEPS = 8  # points per sample step at which the switching surfaces are watched
 # Sample steps propagated at once between switchings (one product and one check for the block,
@@ -309,21 +310,22 @@ class Propagator:
 
     def modes(self, key: tuple[Region, bool]) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """(Lambda, V, V^-1) of the system, computed once, where V exp(Lambda s) V^-1 agrees with
-        scipy's expm to EIGEN_AGREEMENT at dt, dt / 3 and 1e-6 dt (checked once per system); None
-        for a defective or ill-conditioned M."""
+        scipy's expm to EIGEN_AGREEMENT at both ends of a step: at s = dt, and at s = 0, where it
+        is V V^-1 (its error grows from the inverse's at 0 with s); None for a defective or
+        ill-conditioned M (V's condition number, in the 1-norm, above MODES_CONDITION)."""
         if key not in self._modes:
             m = self.system(key)
             lam, v = np.linalg.eig(m)
             modes = None
-            if np.linalg.cond(v) < 1e8:
+            try:
                 inverse = np.linalg.inv(v)
-                for t in (self.dt, self.dt / 3, self.dt * 1e-6):  # (its error is largest as s -> 0: V V^-1 - I)
-                    exact = scipy.linalg.expm(m * t)
-                    if np.max(np.abs((v * np.exp(lam * t)) @ inverse - exact)) > EIGEN_AGREEMENT * np.max(
-                        np.abs(exact)
-                    ):
-                        break
-                else:
+            except np.linalg.LinAlgError:  # defective to working precision
+                inverse = None
+            if inverse is not None and np.linalg.norm(v, 1) * np.linalg.norm(inverse, 1) < MODES_CONDITION:
+                exact = scipy.linalg.expm(m * self.dt)
+                step = np.max(np.abs((v * np.exp(lam * self.dt)) @ inverse - exact))
+                start = np.max(np.abs(v @ inverse - np.eye(m.shape[0])))
+                if step <= EIGEN_AGREEMENT * np.max(np.abs(exact)) and start <= EIGEN_AGREEMENT:
                     modes = (lam, v, inverse)
             self._modes[key] = modes
         return self._modes[key]

@@ -13,7 +13,11 @@ steps. This kernel runs the loop until it meets what it has not been given, and 
 - a motion that slides on a switching surface, which the model does not describe;
 - a full record of switchings: the caller makes room and calls again.
 
-The state it carries between calls is in two small arrays (:data:`INTS`, :data:`FLOATS`).
+The exact limit cycles' trips (:meth:`aselin.analysis.orbits._Flow.trip`: from the Poincaré
+section back to it, with the sensitivity of the state to its start through every piece and
+switching) are compiled too (:func:`trip`), on each piece's modes; they hand back the same way.
+
+The state the event loop carries between calls is in two small arrays (:data:`INTS`, :data:`FLOATS`).
 Regions are numbered ``region_id``; a region's and phase's matrices are in slot
 ``slots[2 * region_id + phase]`` (-1: not prepared).
 """
@@ -28,15 +32,21 @@ __all__ = [
     "FALLBACK",
     "FLOATS",
     "FULL",
+    "HORIZON",
     "INTS",
     "MAX_SURFACES",
     "NEED",
+    "OVERFLOW",
     "REGIONS",
     "SLIDING",
+    "TRIP_ASKED",
+    "TRIP_FOUND",
+    "TRIP_POINTS",
     "cubic_root",
     "region_id",
     "region_of",
     "run",
+    "trip",
 ]
 
 DONE, NEED, FALLBACK, SLIDING, FULL = 0, 1, 2, 3, 4  # what a call of :func:`run` ends on
@@ -304,6 +314,172 @@ def _switch(carried, crossing, modes, has_modes, switches):
     return DONE
 
 
+# What a call of :func:`trip` ends on, besides DONE (the returns asked for), NEED, FALLBACK, SLIDING and
+# FULL (the points' record or the passes' arrays): the horizon reached, or a motion that overflows
+HORIZON, OVERFLOW = 5, 6
+# trip's integers, by index: the region asked for (NEED) or entered (SLIDING), the passes found, the
+# points recorded; and, carried between its pieces, the region, the switchings and those in a row at s = 0
+TRIP_ASKED, TRIP_FOUND, TRIP_POINTS, _TRIP_REGION, _TRIP_SWITCHINGS, _TRIP_IMMEDIATE = range(6)
+
+
+@njit(cache=True)
+def trip(start, grid, tables, out):
+    """The exact flow's trip of :meth:`aselin.analysis.orbits._Flow.trip` from ``start`` = (the
+    augmented state on the section, its region's number) to its ``returns``-th return to the
+    section (0: every return up to the horizon), with the sensitivity Phi of x to x0 through each
+    piece and switching (the saltation matrices). Every call runs the trip from its start: on NEED
+    (a region not prepared), FULL (a record too short) or FALLBACK (a piece whose exponential is
+    not its modes') the caller gives what is missing, or takes the trip itself; HORIZON: the
+    returns asked for were not all found.
+
+    grid = (h, horizon, returns, n, chunk): the watch step [s], the time [s] after which no return
+    is looked for, the returns, the coordinates x of the augmented state, and the watch steps
+    taken at once (then on by exp(M chunk h) if none crosses a surface); tables = (slots,
+    has_modes, lam, v, inverse, m, surfaces, f M, edges, sides, entered, counts), per slot
+    (``slots[region]``): M, its modes and its switching surfaces; out = (each pass's t, z, Phi,
+    F_-, F_+, switchings and the points recorded up to it; the points; the ints TRIP_*)."""
+    z0, region = start
+    n = grid[3]
+    ints, points = out[8], out[7]
+    z, phi, clock = z0.copy(), np.eye(n), np.zeros(1)
+    ints[:] = 0
+    ints[_TRIP_REGION], ints[TRIP_POINTS] = region, 1
+    points[0] = z
+    while clock[0] < grid[1]:
+        code = _trip_piece((z, phi, clock), grid, tables, out)
+        if code != _MOVED:
+            return code
+    return HORIZON
+
+
+@njit(cache=True)
+def _trip_piece(carried, grid, tables, out):
+    # One chunk of a region's piece: on to its end, or to the switching within it.
+    z, phi, clock = carried
+    h, _, _, n, chunk = grid
+    slots, has_modes, lam, v, inverse = tables[0], tables[1], tables[2], tables[3], tables[4]
+    ints = out[8]
+    c = slots[ints[_TRIP_REGION]]
+    if c < 0:
+        ints[TRIP_ASKED] = ints[_TRIP_REGION]
+        return NEED
+    if not has_modes[c]:
+        return FALLBACK
+    j, previous, point = _watch(c, z, (h, chunk), tables, out)
+    if j < 0:
+        return FULL
+    if j == chunk:  # none crossed: on by the chunk's exponential
+        whole = np.ascontiguousarray(((v[c] * np.exp(lam[c] * (chunk * h))) @ inverse[c]).real)
+        z[:] = whole @ z
+        phi[:] = np.ascontiguousarray(whole[:n, :n]) @ phi
+        clock[0] += j * h
+        ints[_TRIP_IMMEDIATE] = 0
+        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(phi))):
+            return OVERFLOW
+        return _MOVED
+    return _trip_switch(carried, (c, j, previous, point), grid, tables, out)
+
+
+@njit(cache=True)
+def _watch(c, z, steps, tables, out):
+    # The points h apart from z, recorded, up to the first past any of slot c's surfaces: (its
+    # index, chunk for none, or -1 for a full record; the point before it and it). Each point
+    # is V (exp(Lambda t) V^-1 z), summed in place (no temporary arrays: most of the trip's time).
+    h, chunk = steps
+    lam, v, inverse = tables[2][c], tables[3][c], tables[4][c]
+    surfaces, edges, sides, count = tables[6][c], tables[8][c], tables[9][c], tables[11][c]
+    points, ints = out[7], out[8]
+    nz = z.size
+    w = inverse @ z.astype(np.complex128)
+    e = np.empty(nz, dtype=np.complex128)
+    previous, point = z.copy(), z.copy()
+    for k in range(chunk):
+        t = h * (k + 1)
+        for a in range(nz):
+            e[a] = np.exp(lam[a] * t) * w[a]
+        point = np.empty(nz)
+        for r in range(nz):
+            total = 0.0
+            for a in range(nz):
+                total += v[r, a].real * e[a].real - v[r, a].imag * e[a].imag
+            point[r] = total
+        for i in range(count):
+            if sides[i] * (surfaces[i] @ point - edges[i]) < 0:
+                return k, previous, point
+        if ints[TRIP_POINTS] >= points.shape[0]:
+            return -1, previous, point
+        points[ints[TRIP_POINTS]] = point
+        ints[TRIP_POINTS] += 1
+        previous = point
+    return chunk, previous, point
+
+
+@njit(cache=True)
+def _trip_switch(carried, crossing, grid, tables, out):
+    # Across the surface crossed first within step j of the chunk: the state, Phi and region
+    # entered, the pass recorded where the gap closes on its positive edge.
+    z, phi, clock = carried
+    c, j, previous, point = crossing
+    h, _, returns, n, _ = grid
+    lam, v, inverse, m, entered, surfaces = tables[2], tables[3], tables[4], tables[5], tables[10], tables[6]
+    ints = out[8]
+    best, chosen, identity = _earliest(c, j, (z, previous, point), h, tables)
+    ints[_TRIP_IMMEDIATE] = ints[_TRIP_IMMEDIATE] + 1 if best == 0.0 else 0
+    into = entered[c, chosen]
+    if ints[_TRIP_IMMEDIATE] > 8:
+        ints[TRIP_ASKED] = into
+        return SLIDING
+    if tables[0][into] < 0 or ints[TRIP_POINTS] >= out[7].shape[0] or ints[TRIP_FOUND] >= out[0].size:
+        ints[TRIP_ASKED] = into
+        return NEED if tables[0][into] < 0 else FULL
+    if not identity:  # exp(M s) from the modes (just left through the surface entered: the identity itself)
+        step = np.ascontiguousarray(((v[c] * np.exp(lam[c] * best)) @ inverse[c]).real)
+        z[:] = step @ z
+        phi[:] = np.ascontiguousarray(step[:n, :n]) @ phi
+    clock[0] += best
+    f_minus = np.ascontiguousarray((m[c] @ z)[:n])
+    f_plus = np.ascontiguousarray((m[tables[0][into]] @ z)[:n])
+    ints[_TRIP_SWITCHINGS] += 1
+    out[7][ints[TRIP_POINTS]] = z
+    ints[TRIP_POINTS] += 1
+    if ints[_TRIP_REGION] // 9 == 1 and into // 9 == 2:  # the gap (0) closing on its positive edge (1)
+        k = ints[TRIP_FOUND]
+        out[0][k], out[1][k], out[2][k], out[3][k], out[4][k] = clock[0], z, phi, f_minus, f_plus
+        out[5][k], out[6][k] = ints[_TRIP_SWITCHINGS], ints[TRIP_POINTS]
+        ints[TRIP_FOUND] += 1
+        if ints[TRIP_FOUND] == returns:
+            return DONE
+    normal = np.ascontiguousarray(surfaces[c, chosen][:n])
+    phi[:] = phi + np.outer(f_plus - f_minus, normal @ phi) / (normal @ f_minus)  # the saltation
+    ints[_TRIP_REGION] = into
+    return _MOVED
+
+
+@njit(cache=True)
+def _earliest(c, j, points, h, tables):
+    # The surface of slot c crossed first within step j (from previous to point): its time from
+    # the chunk's start, its index, and whether it was left at once (exp(M 0) then the identity).
+    z, previous, point = points
+    lam, v, inverse = tables[2], tables[3], tables[4]
+    surfaces, fm, edges, sides, counts = tables[6], tables[7], tables[8], tables[9], tables[11]
+    best, chosen, identity = np.inf, -1, False
+    for i in range(counts[c]):
+        f = surfaces[c, i]
+        if not sides[c, i] * (f @ point - edges[c, i]) < 0:
+            continue
+        h0 = sides[c, i] * (f @ z - edges[c, i])
+        tol = max(1e-9 * abs(edges[c, i]), 64 * _EPS * (np.abs(f) @ np.abs(z)))
+        if j == 0 and h0 <= tol:  # just entered through it, and leaving at once
+            time, exact = 0.0, True
+        else:
+            modes = (lam[c], v[c], inverse[c])
+            time = j * h + _crossing(modes, (f, fm[c, i], edges[c, i]), previous, point, h)
+            exact = False
+        if time < best:
+            best, chosen, identity = time, i, exact
+    return best, chosen, identity
+
+
 def precompile() -> None:
     """Compile the loop for the types :func:`aselin.sim.flow.propagate` gives it, into numba's
     cache beside this file (``make`` runs it once after installing: no process then compiles it
@@ -321,3 +497,18 @@ def precompile() -> None:
         np.zeros((slots, MAX_SURFACES), dtype=np.int64), np.zeros(slots, dtype=np.int64),
     )  # fmt: skip
     run(carried, grid, output, tables)
+    complex_ = np.complex128
+    trip_tables = (
+        np.full(REGIONS, -1, dtype=np.int64), np.zeros(slots, dtype=np.bool_), np.zeros((slots, nz), complex_),
+        np.zeros((slots, nz, nz), complex_), np.zeros((slots, nz, nz), complex_), np.zeros((slots, nz, nz)),
+        np.zeros((slots, MAX_SURFACES, nz)),
+        np.zeros((slots, MAX_SURFACES, nz)), np.zeros((slots, MAX_SURFACES)), np.zeros((slots, MAX_SURFACES)),
+        np.zeros((slots, MAX_SURFACES), dtype=np.int64), np.zeros(slots, dtype=np.int64),
+    )  # fmt: skip
+    passes = 1
+    trip_out = (
+        np.zeros(passes), np.zeros((passes, nz)), np.zeros((passes, 1, 1)), np.zeros((passes, 1)),
+        np.zeros((passes, 1)), np.zeros(passes, dtype=np.int64), np.zeros(passes, dtype=np.int64),
+        np.zeros((1, nz)), np.zeros(6, dtype=np.int64),
+    )  # fmt: skip
+    trip((state, 0), (1.0, 0.0, 0, 1, 1), trip_tables, trip_out)

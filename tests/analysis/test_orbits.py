@@ -27,9 +27,11 @@ from aselin.analysis.orbits import (
     continue_branch,
     exact_lco_analysis,
     orbit_from_df,
+    section_state,
 )
 from aselin.models.airspeed import AirspeedModel
 from aselin.sim.flow import GAP, Pieces
+from aselin.sim.freeplay import simulate_freeplay
 from tests.conftest import DESIGNS
 
 # The oscillator: y'' = a y' in the gap |y| < delta (negative damping, no spring: energy fed in),
@@ -740,3 +742,40 @@ def test_an_orbits_rms_is_that_of_an_independent_integration(conner):
     rms = float(np.sqrt(np.mean((beta - beta.mean()) ** 2)))
     assert orbit.stable and orbit.frequency_hz > 10
     assert orbit.rms_beta == pytest.approx(rms, rel=1e-6)
+
+
+@pytest.mark.parametrize(("actuator", "speed"), [("spring", 70.0), ("ema", 74.0), ("sha", 70.0)])
+def test_the_compiled_trip_is_the_interpreted_one(baseline, monkeypatch, actuator, speed):
+    """The exact flow's compiled trip (aselin/sim/kernel.py, on each piece's modes) is the
+    interpreted one, from a simulated motion's crossing of the section: the same returns, period,
+    Phi (the Jacobian Newton takes), fields on the section and watched points, to round-off. With
+    no piece's modes the whole trip is handed to the interpreted one (exp(M h)'s powers, scipy's
+    expm); with a record too short the compiled trip makes room and gives the same trip, to the bit."""
+    from aselin.analysis import orbits
+    from aselin.sim import flow as sim_flow
+
+    design = baseline.with_values({"freeplay.gap_deg": 0.5})
+    run = simulate_freeplay(design, speed, actuator=actuator, beta0=4 * design.freeplay.half_gap, t_end=3.0)
+    x0, period = section_state(run), 1.0 / run.lco.frequency_hz
+    assert x0 is not None
+
+    def flow() -> _Flow:
+        return _Flow(Pieces(design, actuator, speed, saturate=actuator == "ema"), speed)
+
+    compiled = flow().trip(x0, period)
+    short = flow()
+    short._record = orbits._trip_record(short.n, short.n + sim_flow.EXTRA, 1, 4)
+    again = short.trip(x0, period)
+    interpreted = flow().interpreted_trip(x0, period)
+    monkeypatch.setattr(sim_flow.Propagator, "modes", lambda self, key: None)
+    taken, interpreted_trip = [], _Flow.interpreted_trip
+    monkeypatch.setattr(_Flow, "interpreted_trip", lambda *args: taken.append(1) or interpreted_trip(*args))
+    handed = flow().trip(x0, period)  # no modes: exp(M h)'s powers and scipy's expm throughout
+    assert taken == [1] and compiled.switchings >= 4
+    for other, tolerance in ((again, 0.0), (interpreted, 1e-9), (handed, 1e-9)):
+        assert (other.returns, other.switchings) == (compiled.returns, compiled.switchings)
+        assert other.period == pytest.approx(compiled.period, rel=tolerance, abs=0)
+        for name in ("end", "phi", "f_minus", "f_plus", "points"):
+            a, b = getattr(other, name), getattr(compiled, name)
+            assert a.shape == b.shape
+            np.testing.assert_allclose(a, b, rtol=0, atol=tolerance * np.abs(b).max())
