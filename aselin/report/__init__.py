@@ -157,11 +157,11 @@ _PARTS: dict[str, Callable[..., object]] = {
     "benchmarks": benchmarks_section,
 }
 # On worker processes the longest parts go first, so that the last ones to start are short. The
-# baseline's, in process on 2 cores (2026-12-23) [s]: loops_flutter 52 (100 with its loop gains
-# designed afresh), freeplay 84, benchmarks 22, flutter (with the actuators) 19, clearance 17,
-# failure 6, aerodynamics 6, literature 5.
+# baseline's, in process on 2 cores (2026-12-23, warm loop-gain cache) [s]: freeplay 52, flutter
+# (with the actuators) 27, clearance 19, loops_flutter 16 (about 50 with its loop gains designed
+# afresh), benchmarks 15, failure 8, aerodynamics 8, literature 6.
 _LONGEST_FIRST = (
-    "loops_flutter", "freeplay", "flutter", "benchmarks", "clearance", "literature", "aerodynamics", "failure",
+    "freeplay", "flutter", "clearance", "loops_flutter", "benchmarks", "failure", "aerodynamics", "literature",
 )  # fmt: skip
 
 

@@ -447,11 +447,19 @@ class _Solver:
 
 
 @functools.lru_cache(maxsize=8)
-def _solver(problem: LoopProblem, max_iter: int | None = None) -> _Solver:
-    """The plain NLP (IPOPT_OPTIONS; ``max_iter``: its iteration cap instead)."""
+def _expressions(problem: LoopProblem) -> tuple[Any, Any, list, list]:
+    """The loop constraints in CasADi's symbols, (z, w_bs, equalities, inequalities): built once a
+    problem (most of an NLP's set-up, about 1.5 s), shared by its NLPs."""
     z = ca.SX.sym("z", 5)
     wbs = ca.SX.sym("w_bs")
     eq, ineq = problem.constraints(z, wbs, CasadiOps)
+    return z, wbs, eq, ineq
+
+
+@functools.lru_cache(maxsize=8)
+def _solver(problem: LoopProblem, max_iter: int | None = None) -> _Solver:
+    """The plain NLP (IPOPT_OPTIONS; ``max_iter``: its iteration cap instead)."""
+    z, wbs, eq, ineq = _expressions(problem)
     options = IPOPT_OPTIONS if max_iter is None else {**IPOPT_OPTIONS, "ipopt.max_iter": max_iter}
     nlp = ca.nlpsol("loops", "ipopt", {"x": z, "p": wbs, "f": -z[1], "g": ca.vertcat(*eq, *ineq)}, options)
     return _Solver(problem, nlp, len(eq), len(ineq))
@@ -462,9 +470,7 @@ def _flutter_solver(problem: LoopProblem, bench: _Bench, objective: str) -> _Sol
     """The NLP with the flutter requirement: x = (z, V_f), the loop constraints and, last, the
     least damping ratio on the speed grid from 0 to V_f (:mod:`aselin.synthesis.flutter_constraint`);
     ``objective`` "ki" (the plain design's, V_f fixed by its bounds) or "speed" (the largest V_f)."""
-    z = ca.SX.sym("z", 5)
-    wbs = ca.SX.sym("w_bs")
-    eq, ineq = problem.constraints(z, wbs, CasadiOps)
+    z, wbs, eq, ineq = _expressions(problem)
     loops = ca.Function("loop_constraints", [z, wbs], [ca.vertcat(*eq, *ineq)])
     damping = flutter_constraint(bench.design)
     x = ca.MX.sym("x", 6)
