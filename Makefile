@@ -16,11 +16,12 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
-	$(BIN)/python -c 'import aselin.sim.kernel as k; k.precompile()'  # the simulation's compiled loop, once
+	$(BIN)/python -c 'import aselin.sim.kernel as k; k.precompile()'  # the simulation's and the orbits' compiled loops, once
 	touch $(STAMP)
 
-# The report's parts side by side on local worker processes: 131 s instead of 225 s on 2 cores
-# (benchmarks/report_benchmark.py, 2026-12-23), every file the same to the byte. REPORT_WORKERS=0 renders it in this process, one part after another.
+# The report's parts side by side on local worker processes: 78 s instead of 120 s on 2 cores
+# (benchmarks/report_benchmark.py, 2026-12-23), every file the same to the byte.
+# REPORT_WORKERS=0 renders it in this process, one part after another.
 REPORT_WORKERS ?= 2
 
 report: $(STAMP)

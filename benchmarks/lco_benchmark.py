@@ -17,7 +17,10 @@ orbit in 3 s), and the target is that it costs no more than that sweep alone.
 Since 2026-12-23 the simulation's event loop is compiled (aselin/sim/kernel.py), about 4 times
 faster on this sweep, and the DF's lead over it fell below issue 5's 100 times (26 times with one
 start, 114 with four): the DF is as fast as it was (0.28 s); the alternative it is measured
-against is faster. The target is kept as it was set, and missed.
+against is faster. The target is kept as it was set, and missed. Later that day the exact
+orbits' trips were compiled too, and the pieces' modes checked with two exponentials fewer:
+the DF 0.38 s against 5.3 s (14 times) and 19.0 s with four starts; the exact orbits 9.9 s,
+1.92 times less than the four-start sweep.
 """
 
 from __future__ import annotations
