@@ -662,14 +662,16 @@ def test_a_long_command_off_a_terminal_says_it_is_running(capsys, monkeypatch):
 
 @pytest.mark.slow
 def test_ctrl_c_during_validate_lco_stops_it_every_time():
-    """SIGINT at 1.5, 2.5, 3.5 and 5 s into validate-lco (the EMA's CasADi loop design, then the
+    """SIGINT at 1.5, 2.5, 3.5 and 4.5 s into validate-lco (the EMA's CasADi loop design, then the
     simulations): exit 130 and the one line within a few seconds, each time. CasADi's wrappers
     drop a KeyboardInterrupt raised while they check an argument; aselin.outputs delivers it again."""
-    command = [str(SCRIPT), "validate-lco", BASELINE, "--set", "freeplay.gap_deg=0.3"]
-    for delay in (1.5, 2.5, 3.5, 5.0):  # validate-lco runs 7.7 s on this 2-core machine
+    command = [str(SCRIPT), "validate-lco", BASELINE, "--set", "freeplay.gap_deg=0.3", "--no-cache"]
+    # validate-lco runs 5.6 s on this 2-core machine with its loops designed afresh (--no-cache;
+    # 4.0 s with them cached, 7.7 s before the exact orbits' trips were compiled)
+    for delay in (1.5, 2.5, 3.5, 4.5):
         process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         time.sleep(delay)
-        assert process.poll() is None  # still computing: the interrupt comes mid-run
+        assert process.poll() is None, delay  # still computing: the interrupt comes mid-run
         process.send_signal(signal.SIGINT)
         try:
             out, err = process.communicate(timeout=5)
