@@ -363,14 +363,21 @@ class _Flow:
             for k in range(int(ints[kernel.TRIP_FOUND]))
         ]  # fmt: skip
         if code == kernel.DONE:
-            return found[-1]
+            return self._differentiable(found[-1])
         return self._nearest([] if returns is not None else found, period_guess, horizon)
+
+    def _differentiable(self, trip: _Pass) -> _Pass:
+        """``trip``, refused where it grazed a switching surface (the field tangent to it: the
+        saltation, and so the return map's Jacobian, is not defined)."""
+        if not np.all(np.isfinite(trip.phi)):
+            raise OrbitError("orbit", f"the motion grazes a switching surface at {self.speed:g} m/s")
+        return trip
 
     def _nearest(self, found: list[_Pass], period_guess: float, horizon: float) -> _Pass:
         """Of the returns found within the horizon, the one whose period is nearest ``period_guess``
         (none: refused; a trip that was asked for a number of returns passes none)."""
         if found:
-            return min(found, key=lambda p: abs(p.period - period_guess))
+            return self._differentiable(min(found, key=lambda p: abs(p.period - period_guess)))
         raise OrbitError(
             "orbit",
             f"the motion does not return to the gap's edge within {horizon / period_guess:.1f} periods at "
@@ -414,8 +421,9 @@ class _Flow:
             if region[0] == GAP and surface.entered[0] == POSITIVE:
                 found.append(_Pass(t, z, phi, f_minus, f_plus, switchings, len(found) + 1, np.vstack(record)))
                 if returns is not None and len(found) == returns:
-                    return found[-1]
-            phi = phi + np.outer(f_plus - f_minus, normal @ phi) / (normal @ f_minus)  # saltation
+                    return self._differentiable(found[-1])
+            with np.errstate(divide="ignore", invalid="ignore"):  # a grazing: the pass is refused (_nearest)
+                phi = phi + np.outer(f_plus - f_minus, normal @ phi) / (normal @ f_minus)  # saltation
             region = surface.entered
         return self._nearest([] if returns is not None else found, period_guess, horizon)
 

@@ -779,3 +779,35 @@ def test_the_compiled_trip_is_the_interpreted_one(baseline, monkeypatch, actuato
             a, b = getattr(other, name), getattr(compiled, name)
             assert a.shape == b.shape
             np.testing.assert_allclose(a, b, rtol=0, atol=tolerance * np.abs(b).max())
+
+
+class _Chatter(_Oscillator):
+    """Pieces that push the motion back across the gap's positive edge from either side (an
+    acceleration of 1 m/s^2 towards it, a weak spring and damper so that each piece has modes):
+    started on the edge at rest, the motion switches at s = 0 again and again."""
+
+    def model(self, region):
+        a = np.zeros((3, 2, 2))
+        a[0] = [[0.0, 1.0], [-1e-3, -1e-3]]
+        b = np.zeros((3, 2, 3))
+        b[0, 1, 2] = 1.0
+        return AirspeedModel(
+            a=a, b=b, c=np.array([[1.0, 0.0]]), d=np.zeros((1, 3)), states=("y", "y_dot"),
+            inputs=("beta_cmd", "w_gust", "beta_offset"), outputs=("beta",), state_groups=("y", "y"),
+            energy_weights=np.ones(2),
+        )  # fmt: skip
+
+    def constant_input(self, region):
+        return np.array([0.0, 0.0, -1.0 if region[0] != GAP else 1.0])
+
+
+@pytest.mark.parametrize("interpreted", [False, True])
+def test_a_motion_that_slides_on_the_gaps_edge_is_no_orbit(monkeypatch, interpreted):
+    """Chattering across a switching surface is refused by the compiled trip (on the pieces'
+    modes) and by the interpreted one alike, after nine switchings in a row at s = 0."""
+    from aselin.sim import flow as sim_flow
+
+    if interpreted:
+        monkeypatch.setattr(sim_flow.Propagator, "modes", lambda self, key: None)
+    with pytest.raises(OrbitError, match=r"^orbit: the motion slides on a switching surface at 0 m/s"):
+        _Flow(_Chatter(), 0.0).trip(np.array([DELTA, 0.0]), 1.0)
