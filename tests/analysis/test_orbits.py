@@ -44,16 +44,22 @@ from tests.conftest import DESIGNS
 A, C, K, DELTA = 0.8, 1.2, 40.0, 0.01
 
 
-def _model(contact: bool) -> AirspeedModel:
+def _second_order(stiffness: float, damping: float, forcing: float) -> AirspeedModel:
+    """y'' + damping y' + stiffness y = forcing u, u the constant input beta_offset, at any speed."""
     a = np.zeros((3, 2, 2))
-    a[0] = [[0.0, 1.0], [-K, -C]] if contact else [[0.0, 1.0], [0.0, A]]
+    a[0] = [[0.0, 1.0], [-stiffness, -damping]]
     b = np.zeros((3, 2, 3))
-    b[0, 1, 2] = K if contact else 0.0  # the edge offset enters through beta_offset = +-delta
+    b[0, 1, 2] = forcing
     return AirspeedModel(
         a=a, b=b, c=np.array([[1.0, 0.0]]), d=np.zeros((1, 3)), states=("y", "y_dot"),
         inputs=("beta_cmd", "w_gust", "beta_offset"), outputs=("beta",), state_groups=("y", "y"),
         energy_weights=np.ones(2),
     )  # fmt: skip
+
+
+def _model(contact: bool) -> AirspeedModel:
+    # the edge offset enters through beta_offset = +-delta
+    return _second_order(K, C, K) if contact else _second_order(0.0, -A, 0.0)
 
 
 class _Oscillator:
@@ -664,15 +670,7 @@ class _Offset(_Oscillator):
     y = CENTRE + R cos(omega t) are asymmetric about the gap."""
 
     def model(self, region):
-        a = np.zeros((3, 2, 2))
-        a[0] = [[0.0, 1.0], [-K, 0.0]]
-        b = np.zeros((3, 2, 3))
-        b[0, 1, 2] = K
-        return AirspeedModel(
-            a=a, b=b, c=np.array([[1.0, 0.0]]), d=np.zeros((1, 3)), states=("y", "y_dot"),
-            inputs=("beta_cmd", "w_gust", "beta_offset"), outputs=("beta",), state_groups=("y", "y"),
-            energy_weights=np.ones(2),
-        )  # fmt: skip
+        return _second_order(K, 0.0, K)
 
     def constant_input(self, region):
         return np.array([0.0, 0.0, CENTRE])
@@ -787,15 +785,7 @@ class _Chatter(_Oscillator):
     started on the edge at rest, the motion switches at s = 0 again and again."""
 
     def model(self, region):
-        a = np.zeros((3, 2, 2))
-        a[0] = [[0.0, 1.0], [-1e-3, -1e-3]]
-        b = np.zeros((3, 2, 3))
-        b[0, 1, 2] = 1.0
-        return AirspeedModel(
-            a=a, b=b, c=np.array([[1.0, 0.0]]), d=np.zeros((1, 3)), states=("y", "y_dot"),
-            inputs=("beta_cmd", "w_gust", "beta_offset"), outputs=("beta",), state_groups=("y", "y"),
-            energy_weights=np.ones(2),
-        )  # fmt: skip
+        return _second_order(1e-3, 1e-3, 1.0)
 
     def constant_input(self, region):
         return np.array([0.0, 0.0, -1.0 if region[0] != GAP else 1.0])
