@@ -240,11 +240,7 @@ class _TripTables:
         has_modes[k], matrices[k] = modes is not None, m
         if modes is not None:
             lam[k], v[k], inverse[k] = modes
-        found, f_all, f_edges, f_sides = prop.watched(region)
-        count = counts[k] = len(found)
-        surfaces[k, :count], fm[k, :count] = f_all, f_all @ m
-        edges[k, :count], sides[k, :count] = f_edges, f_sides
-        entered[k, :count] = [kernel.region_id(x.entered) for x in found]
+        surfaces[k], fm[k], edges[k], sides[k], entered[k], counts[k] = prop.surface_rows((region, False))
         self.slots[number] = k
         self.count += 1
 

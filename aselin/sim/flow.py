@@ -398,6 +398,19 @@ class Propagator:
             )
         return self._surfaces[region]
 
+    def surface_rows(self, key: tuple[Region, bool]) -> tuple[np.ndarray, ...]:
+        """The region's switching surfaces as the compiled loops read them: f, f M (M the system of
+        ``key``, the region before or after the gust), the edges, the sides and the regions entered
+        (by number), each padded to kernel.MAX_SURFACES rows, and their count."""
+        found, f_all, edges, sides = self.watched(key[0])
+        m, count, size = self.system(key), len(found), kernel.MAX_SURFACES
+        surfaces, fm = np.zeros((size, m.shape[0])), np.zeros((size, m.shape[0]))
+        pad_edges, pad_sides, entered = np.zeros(size), np.zeros(size), np.zeros(size, dtype=np.int64)
+        surfaces[:count], fm[:count] = f_all, f_all @ m
+        pad_edges[:count], pad_sides[:count] = edges, sides
+        entered[:count] = [kernel.region_id(x.entered) for x in found]
+        return surfaces, fm, pad_edges, pad_sides, entered, count
+
     def first_crossing(
         self, key: tuple[Region, bool], z: np.ndarray, path: np.ndarray, tau: float
     ) -> tuple[float, Surface] | None:
@@ -606,17 +619,8 @@ class _Tables:
             lam, v, inverse = np.zeros(nz, complex), np.zeros((nz, nz), complex), np.zeros((nz, nz), complex)
         else:
             lam, v, inverse = (np.asarray(x, dtype=complex) for x in modes)
-        found, f_all, edges, sides = prop.watched(region)
-        count = len(found)
-        surfaces, fm = np.zeros((kernel.MAX_SURFACES, nz)), np.zeros((kernel.MAX_SURFACES, nz))
-        pad_edges, pad_sides = np.zeros(kernel.MAX_SURFACES), np.zeros(kernel.MAX_SURFACES)
-        entered = np.zeros(kernel.MAX_SURFACES, dtype=np.int64)
-        surfaces[:count], fm[:count] = f_all, f_all @ m
-        pad_edges[:count], pad_sides[:count] = edges, sides
-        entered[:count] = [kernel.region_id(x.entered) for x in found]
-        self._rows.append(
-            (step, block, lam, v, inverse, modes is not None, surfaces, fm, pad_edges, pad_sides, entered, count)
-        )
+        surfaces, fm, edges, sides, entered, count = prop.surface_rows(key)
+        self._rows.append((step, block, lam, v, inverse, modes is not None, surfaces, fm, edges, sides, entered, count))
         self.slots[slot] = len(self._rows) - 1
         self._arrays = None
 
