@@ -82,13 +82,26 @@ class ReportSection:
     findings: tuple[Finding, ...] = ()
 
 
+PNG_DPI = 110  # [dots per inch] of the report's PNG figures
+
+
 def save_figure(fig: Figure, out: Path, file: str, caption: str) -> FigureEntry:
     """Save ``fig`` as ``file`` (PNG) and as its SVG twin in ``out``, close it, and return its entry.
-    Both files are reproducible: no date in their metadata, fixed SVG ids. The twin keeps the
-    layout the PNG's drawing found (a figure's layout is most of the cost of drawing it)."""
-    with plt.rc_context({"svg.hashsalt": "aselin", "svg.fonttype": "path"}):
-        fig.savefig(out / file, dpi=110)
-        fig.set_layout_engine("none")
+    Both files are reproducible: no date in their metadata, fixed SVG ids.
+
+    The figure is laid out once, at the PNG's resolution, and both files are drawn with that
+    layout. Matplotlib's ``savefig`` would draw a figure that has a layout engine (even the inert
+    "none") twice for each file, once without rendering to lay it out: laid out here, the 53
+    figures of the baseline's report are saved in 25-28 s instead of 34-36 s, the same to the
+    byte. (The rc settings keep the layout engine off once it is, whatever a matplotlibrc says.)"""
+    rc = {"svg.hashsalt": "aselin", "svg.fonttype": "path", "figure.constrained_layout.use": False}
+    with plt.rc_context({**rc, "figure.autolayout": False}):
+        fig.set_dpi(PNG_DPI)
+        engine = fig.get_layout_engine()
+        if engine is not None:
+            engine.execute(fig)
+            fig.set_layout_engine(None)
+        fig.savefig(out / file, dpi=PNG_DPI)
         fig.savefig((out / file).with_suffix(".svg"), metadata={"Date": None})
     plt.close(fig)
     return FigureEntry(file, caption)

@@ -128,12 +128,19 @@ def _client(workers: int | None, scheduler: str | None) -> Iterator[object]:
         return
     # aselin's matrices are small: one BLAS thread per worker process (as make sets it). Dask's
     # statistical profiler samples every worker's stack each 10 ms: off, it made each case 20 %
-    # slower (measured on the gust onsets, 40.2 s of cases against 33.3 s in-process).
+    # slower (measured on the gust onsets, 40.2 s of cases against 33.3 s in-process). Its event
+    # loop's health check (each 20 ms) and its system and memory monitors (each 0.5 s and 0.1 s)
+    # take the interpreter from the task as often: made rarer together, the report's freeplay part
+    # took 46.6 s on a worker instead of 52.2 s (46.3 s in a plain process; 2 workers, 2 cores,
+    # 2026-12-24). Neither alone did it. They watch for a dashboard that a local cluster has not.
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    with (
-        dask.config.set({"distributed.worker.profile.enabled": False}),
-        _workers_ignore_ctrl_c(),
-    ):
+    quiet = {
+        "distributed.worker.profile.enabled": False,
+        "distributed.admin.tick.interval": "1s",
+        "distributed.admin.system-monitor.interval": "5s",
+        "distributed.worker.memory.monitor-interval": "5s",
+    }
+    with dask.config.set(quiet), _workers_ignore_ctrl_c():
         cluster = LocalCluster(
             n_workers=workers or os.cpu_count() or 1,
             threads_per_worker=1,
