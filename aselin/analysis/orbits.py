@@ -940,11 +940,11 @@ def _settled(
     Each start is simulated LOOK_T [s] first: with the gap-open model stable, a motion inside the
     gap with no switching over its second half is at rest (it stays there and dies out); a motion
     already on a stable orbit is Newton's in a few steps. Any other is run on to SECOND_LOOK_T
-    [s] and looked at again the same way, and then, if it is on no orbit yet, to ``t_end`` [s]
+    [s] and looked at again the same way (at rest, or on an orbit), and then, if it is on no orbit yet, to ``t_end`` [s]
     (most motions that settle do so within a few seconds: the second look spares them the rest);
     one still dying out is on no orbit yet, one that has settled is given to Newton at one, two
     and three of its periods."""
-    speed, delta = flow.speed, flow.delta
+    speed = flow.speed
     found: list[Orbit] = []
     motions: list[SettledMotion] = []
     free = flow.pieces.model((GAP, 0, 0)).state_matrix(speed)
@@ -956,25 +956,11 @@ def _settled(
             return SettledMotion(speed, start, outcome, *numbers)
 
         try:
-            look = freeplay_run(
-                design, speed, actuator=kind, beta0=start * delta, t_end=min(t_end, LOOK_T), saturate=saturate
-            )
-            first = look.response
-            quiet = first.switches.size == 0 or first.switches[-1] < 0.5 * first.t[-1]
-            if rests and quiet and np.abs(first.relative[first.t >= 0.5 * first.t[-1]]).max() < delta:
+            looked = _looked(flow, design, kind, saturate=saturate, start=start, t_end=t_end, rests=rests)
+            if looked is None:
                 motions.append(motion("rest"))  # inside the gap, a stable linear motion: it stays there
                 continue
-            orbit = _on_orbit(flow, first, multiples=(1,))
-            # run on from the look (the simulation to t_end from the start, to the bit: its first
-            # LOOK_T seconds are not simulated twice), looking again at SECOND_LOOK_T: a motion on
-            # a stable orbit by then is not run on
-            run = first
-            if orbit is None and t_end > SECOND_LOOK_T:
-                look = look.extended(SECOND_LOOK_T)
-                orbit = _on_orbit(flow, look.response, multiples=(1,))
-                run = look.response
-            if orbit is None:
-                run = look.extended(t_end).response
+            run, orbit = looked
         except InputError as err:
             if err.key == "simulation":  # it slides on a switching surface, which the model does not describe
                 motions.append(motion("sliding"))
@@ -997,6 +983,39 @@ def _settled(
         outcome = "orbit" if orbit is not None else "not-periodic" if lco.settled else "unsettled"
         motions.append(motion(outcome, lco))
     return found, motions
+
+
+def _looked(
+    flow: _Flow, design: Design, kind: str, *, saturate: bool, start: float, t_end: float, rests: bool
+) -> tuple[object, Orbit | None] | None:
+    """One start of :func:`_settled` simulated through its looks: None where it is at rest at one
+    (``rests``: the gap-open model is stable), else the simulation to judge and the stable orbit a
+    look found it on (None: on none yet, simulated to ``t_end``)."""
+
+    def at_rest(response) -> bool:  # inside the gap, with no switching, over the second half of ``response``
+        half = response.t >= 0.5 * response.t[-1]
+        quiet = response.switches.size == 0 or response.switches[-1] < 0.5 * response.t[-1]
+        return rests and quiet and np.abs(response.relative[half]).max() < flow.delta
+
+    look = freeplay_run(
+        design, flow.speed, actuator=kind, beta0=start * flow.delta, t_end=min(t_end, LOOK_T), saturate=saturate
+    )
+    if at_rest(look.response):
+        return None
+    orbit = _on_orbit(flow, look.response, multiples=(1,))
+    # run on from the look (the simulation to t_end from the start, to the bit: its first LOOK_T
+    # seconds are not simulated twice), looking again at SECOND_LOOK_T: a motion at rest or on a
+    # stable orbit by then is not run on
+    run = look.response
+    if orbit is None and t_end > SECOND_LOOK_T:
+        look = look.extended(SECOND_LOOK_T)
+        if at_rest(look.response):
+            return None
+        orbit = _on_orbit(flow, look.response, multiples=(1,))
+        run = look.response
+    if orbit is None:
+        run = look.extended(t_end).response
+    return run, orbit
 
 
 def _on_orbit(flow: _Flow, run, multiples: tuple[int, ...] = PERIOD_MULTIPLES) -> Orbit | None:

@@ -79,15 +79,16 @@ class _Pk:
         c = np.asarray(self.lift_deficiency(omega * self.b / speed), dtype=complex)
         return _nearest(np.linalg.eigvals(self.matrices(speed, c)), near)
 
-    def roots(self, speed: float, guesses: np.ndarray) -> tuple[np.ndarray, float]:
-        """Each guess's converged root at ``speed`` [m/s], and the spectral radius of A there.
+    def roots(self, speed: float, guesses: np.ndarray, omega: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+        """Each guess's converged root at ``speed`` [m/s], and the spectral radius of A there;
+        ``omega``: each root's first frequency [rad/s] (default: its guess's).
 
         The agreement omega = Im p(omega) is solved by the secant method on omega (a plain fixed-point
         iteration crawls for heavily damped roots of low frequency)."""
         p = np.array(guesses, dtype=complex)
         if speed == 0:  # no circulation at rest: C does not matter
             return self._at_rest(p)
-        omega0 = np.abs(p.imag)
+        omega0 = np.abs(p.imag) if omega is None else np.asarray(omega, dtype=float)
         p, radius = self._evaluate(speed, omega0, p)
         residual0 = np.abs(p.imag) - omega0
         omega = np.abs(p.imag)
@@ -197,8 +198,13 @@ def pk(
     pk = _Pk(system, lift_deficiency)
     guesses = pk.start(float(v[0]))
     rows, radii = [], []
-    for speed in fine:  # each root followed from the one before, on at least TRACKING_POINTS speeds
-        guesses, radius = pk.roots(float(speed), guesses)
+    for k, speed in enumerate(fine):  # each root followed from the one before, on at least TRACKING_POINTS speeds
+        omega = None
+        if k >= 2:  # the frequencies extrapolated from the last two speeds: the secant starts nearer
+            step = (speed - fine[k - 1]) / (fine[k - 1] - fine[k - 2])
+            last, before = np.abs(rows[-1].imag), np.abs(rows[-2].imag)
+            omega = np.maximum(last + step * (last - before), 0.0)
+        guesses, radius = pk.roots(float(speed), guesses, omega)
         rows.append(guesses)
         radii.append(radius)
     lam, radii = np.array(rows), np.array(radii)

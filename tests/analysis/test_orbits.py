@@ -801,3 +801,25 @@ def test_a_motion_that_slides_on_the_gaps_edge_is_no_orbit(monkeypatch, interpre
         monkeypatch.setattr(sim_flow.Propagator, "modes", lambda self, key: None)
     with pytest.raises(OrbitError, match=r"^orbit: the motion slides on a switching surface at 0 m/s"):
         _Flow(_Chatter(), 0.0).trip(np.array([DELTA, 0.0]), 1.0)
+
+
+def test_a_motion_at_rest_by_the_second_look_is_not_run_on(baseline, monkeypatch):
+    """The baseline's spring hinge with a 0.3 deg gap at 17.68 m/s, started 2 half-gaps out: still
+    switching at its 3 s look, inside the gap and quiet by its 8 s one, so it is recorded at rest
+    there and not simulated on to 20 s; the 20 s simulation agrees (it ends inside the gap)."""
+    from aselin.analysis import orbits
+    from aselin.sim.freeplay import FreeplayRun
+
+    design = baseline.with_values({"freeplay.gap_deg": 0.3})
+    speed, delta = 17.675531510463337, design.freeplay.half_gap
+    looks = []
+    extended = FreeplayRun.extended
+    monkeypatch.setattr(FreeplayRun, "extended", lambda run, t_end: looks.append(t_end) or extended(run, t_end))
+    flow = _Flow(Pieces(design, "spring", speed, saturate=False), speed)
+    _, motions = orbits._settled(flow, design, "spring", False, [], starts=(2.0,))
+    assert looks == [orbits.LOOK_T, orbits.SECOND_LOOK_T]  # (freeplay_run runs its first look by extended too)
+    assert [(m.outcome, m.amplitude_ratio) for m in motions] == [("rest", None)]
+    run = simulate_freeplay(design, speed, beta0=2.0 * delta, t_end=orbits.SETTLE_T_END)
+    assert run.lco.amplitude_ratio < 1.0
+    early = simulate_freeplay(design, speed, beta0=2.0 * delta, t_end=orbits.LOOK_T)
+    assert early.switches.size and early.switches[-1] >= 0.5 * orbits.LOOK_T  # not at rest at the first look
