@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import contextlib
+import itertools
 import logging
 import os
 import signal
@@ -299,9 +300,10 @@ def map_in_order(
     function: Callable, items: list, *, workers: int | None = 0, done: Callable[[int], None] = lambda _index: None
 ) -> list:
     """``[function(item) for item in items]``, in order: in this process (``workers=0``) or on a
-    local Dask cluster of ``workers`` processes (None: one per core), the items submitted in
-    their order; ``done(index)`` as each completes. The report's sections and grids run through
-    it; a deterministic ``function`` gives the same results either way, to the last bit."""
+    local Dask cluster of ``workers`` processes (None: one per core), each item started in its
+    order on the first worker free; ``done(index)`` as each completes. The report's sections and
+    grids run through it; a deterministic ``function`` gives the same results either way, to the
+    last bit."""
     if workers == 0 or len(items) < 2:
         results = []
         for index, item in enumerate(items):
@@ -310,10 +312,26 @@ def map_in_order(
         return results
     from distributed import as_completed
 
-    with _client(min(workers or os.cpu_count() or 1, len(items)), None) as client:
-        futures = [client.submit(function, item, pure=False) for item in items]
-        index = {future.key: i for i, future in enumerate(futures)}
-        for future in as_completed(futures):
-            future.result()  # a task's exception, raised here as it completes
+    count = min(workers or os.cpu_count() or 1, len(items))
+    with _client(count, None) as client:
+        # An item is submitted only when a worker is free for it: Dask sends a task to a worker as
+        # it is submitted, before it knows how long each takes (the report's clearance, third of its
+        # parts, waited behind the longest on one worker while the other ran the five after it).
+        results: list = [None] * len(items)
+        index: dict[str, int] = {}
+        waiting = iter(enumerate(items))
+        running = as_completed()
+
+        def submit() -> None:
+            for i, item in itertools.islice(waiting, 1):
+                future = client.submit(function, item, pure=False)
+                index[future.key] = i
+                running.add(future)
+
+        for _ in range(count):
+            submit()
+        for future in running:
+            results[index[future.key]] = future.result()  # a task's exception, raised here as it completes
             done(index[future.key])
-        return client.gather(futures)
+            submit()
+        return results
