@@ -227,7 +227,8 @@ def plot_root_locus(
     named in a line inside it. ``inset`` ((x0, x1), (y0, y1)):
     an inset zoomed on those limits, where the slow roots crowd at the scale of the frame."""
     fig, ax = axes_or_new(ax, figsize=(7.0, 5.0))
-    points = _draw_locus(result, ax, legend=True)
+    frame = None if xlim is None or ylim is None else (tuple(xlim), tuple(ylim))
+    points = _draw_locus(result, ax, legend=True, frame=frame)
     ax.axvline(0.0, color="0.3", lw=0.8)
     ax.axhline(0.0, color="0.3", lw=0.5)
     if xlim is not None:
@@ -239,7 +240,7 @@ def plot_root_locus(
     _off_frame(result, ax)
     if inset is not None:
         zoom = ax.inset_axes((0.13, 0.6, 0.34, 0.37))
-        _draw_locus(result, zoom, legend=False)
+        _draw_locus(result, zoom, legend=False, frame=inset)
         zoom.axvline(0.0, color="0.3", lw=0.8)
         zoom.axhline(0.0, color="0.3", lw=0.5)
         zoom.set_xlim(*inset[0])
@@ -254,17 +255,22 @@ def plot_root_locus(
     return fig, ax
 
 
-def _draw_locus(result: RootLocus, ax: Axes, *, legend: bool):
-    """The locus coloured by log10 k, the open-loop poles and zeros and the design's poles on ``ax``."""
+def _draw_locus(result: RootLocus, ax: Axes, *, legend: bool, frame=None):
+    """The locus coloured by log10 k, the open-loop poles and zeros and the design's poles on ``ax``;
+    with ``frame`` ((x0, x1), (y0, y1)), only the locus's points within it (and 2 % of it beyond)
+    are drawn, coloured on the whole locus's scale: the others would be clipped, and written to
+    the SVG all the same (the EMA's loci have thousands of points, most far outside the frame)."""
     k = np.broadcast_to(result.gains[:, None], result.loci.shape)
     positive = k > 0
+    colour = np.log10(k[positive])
+    x, y = result.loci.real[positive], result.loci.imag[positive]
+    shown = np.ones(x.shape, dtype=bool)
+    if frame is not None:
+        for values, (low, high) in zip((x, y), frame, strict=True):
+            margin = 0.02 * (high - low)
+            shown &= (values >= low - margin) & (values <= high + margin)
     points = ax.scatter(
-        result.loci.real[positive],
-        result.loci.imag[positive],
-        c=np.log10(k[positive]),
-        cmap="viridis",
-        s=3,
-        linewidths=0,
+        x[shown], y[shown], c=colour[shown], cmap="viridis", vmin=colour.min(), vmax=colour.max(), s=3, linewidths=0
     )
 
     def label(text: str) -> str | None:
