@@ -134,12 +134,19 @@ def _client(workers: int | None, scheduler: str | None) -> Iterator[object]:
     # take the interpreter from the task as often: made rarer together, the report's freeplay part
     # took 46.6 s on a worker instead of 52.2 s (46.3 s in a plain process; 2 workers, 2 cores,
     # 2026-12-24). Neither alone did it. They watch for a dashboard that a local cluster has not.
+    # And Dask starts its workers with glibc's MALLOC_TRIM_THRESHOLD_ fixed at 64 KiB, to give
+    # memory back to the system sooner; fixing it also fixes the size from which malloc maps each
+    # block afresh, so that every array of more than 128 KiB (a simulation's history, a trip's
+    # record) is mapped and zeroed again: unset, the clearance part took 10.8-13.4 s of CPU on a
+    # worker instead of 17.1-17.7 s (11.5-12.1 s in a plain process), the literature 3.7-4.0 s
+    # instead of 4.7-5.6 s (2026-12-24, one worker, three runs each).
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     quiet = {
         "distributed.worker.profile.enabled": False,
         "distributed.admin.tick.interval": "1s",
         "distributed.admin.system-monitor.interval": "5s",
         "distributed.worker.memory.monitor-interval": "5s",
+        "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
     }
     with dask.config.set(quiet), _workers_ignore_ctrl_c():
         cluster = LocalCluster(
