@@ -19,8 +19,8 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -c 'import aselin.sim.kernel as k; k.precompile()'  # the simulation's and the orbits' compiled loops, once
 	touch $(STAMP)
 
-# The report's parts side by side on local worker processes: 78 s instead of 120 s on 2 cores
-# (benchmarks/report_benchmark.py, 2026-12-23), every file the same to the byte.
+# The report's parts side by side on local worker processes: 61-66 s instead of 107-112 s on 2
+# cores (benchmarks/report_benchmark.py, 2026-12-24), every file the same to the byte.
 # REPORT_WORKERS=0 renders it in this process, one part after another.
 REPORT_WORKERS ?= 2
 

@@ -157,9 +157,10 @@ _PARTS: dict[str, Callable[..., object]] = {
     "benchmarks": benchmarks_section,
 }
 # On worker processes the longest parts go first, so that the last ones to start are short. The
-# baseline's, in process on 2 cores (2026-12-23, warm loop-gain cache) [s]: freeplay 52, flutter
-# (with the actuators) 27, clearance 19, loops_flutter 16 (about 50 with its loop gains designed
-# afresh), benchmarks 15, failure 8, aerodynamics 8, literature 6.
+# baseline's, each alone in a fresh process on 2 cores (2026-12-24, warm loop-gain cache) [s]:
+# freeplay 44, flutter (with the actuators) 17, clearance 12, loops_flutter 15 (about 45 with its
+# loop gains designed afresh), benchmarks 15, failure 6, aerodynamics 6, literature 5. Any order
+# that starts the freeplay part first ends within a second of this one on two workers.
 _LONGEST_FIRST = (
     "freeplay", "flutter", "clearance", "loops_flutter", "benchmarks", "failure", "aerodynamics", "literature",
 )  # fmt: skip
