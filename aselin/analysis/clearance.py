@@ -70,9 +70,8 @@ SPEED_SOURCE = "CS 25.629(b)(1); MIL-A-8870C 3.1.1: flutter free to 1.15 V_D (eq
 DIVERGENCE_SOURCE = "CS 25.629(b)(1): free of divergence to 1.15 V_D"
 DAMPING_SOURCE = "MIL-A-8870C 3.1.1: damping coefficient g = 2 zeta >= 0.03 up to V_L (here V_D)"
 PK_BRACKET_FACTOR, PK_BRACKET_STEPS = 1.25, 7  # the p-k minimum's bracket about the lag states'
-CLIFF_BISECTIONS = (
-    24  # halvings of log(D) between the two grid dampers that bracket a mode change (D to 1e-6 or better)
-)
+# halvings of log(D) between the two grid dampers that bracket a mode change (D to 1e-6 or better)
+CLIFF_BISECTIONS = 24
 
 
 @dataclass(frozen=True)

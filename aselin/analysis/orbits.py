@@ -940,10 +940,10 @@ def _settled(
     Each start is simulated LOOK_T [s] first: with the gap-open model stable, a motion inside the
     gap with no switching over its second half is at rest (it stays there and dies out); a motion
     already on a stable orbit is Newton's in a few steps. Any other is run on to SECOND_LOOK_T
-    [s] and looked at again the same way (at rest, or on an orbit), and then, if it is on no orbit yet, to ``t_end`` [s]
-    (most motions that settle do so within a few seconds: the second look spares them the rest);
-    one still dying out is on no orbit yet, one that has settled is given to Newton at one, two
-    and three of its periods."""
+    [s] and looked at again the same way (at rest, or on an orbit), and then, if it is on no
+    orbit yet, to ``t_end`` [s] (most motions that settle do so within a few seconds: the second
+    look spares them the rest); one still dying out is on no orbit yet, one that has settled is
+    given to Newton at one, two and three of its periods."""
     speed = flow.speed
     found: list[Orbit] = []
     motions: list[SettledMotion] = []

@@ -92,8 +92,8 @@ def save_figure(fig: Figure, out: Path, file: str, caption: str) -> FigureEntry:
     The figure is laid out once, at the PNG's resolution, and both files are drawn with that
     layout. Matplotlib's ``savefig`` would draw a figure that has a layout engine (even the inert
     "none") twice for each file, once without rendering to lay it out: laid out here, the 53
-    figures of the baseline's report are saved in 25-28 s instead of 34-36 s, the same to the
-    byte. (The rc settings keep the layout engine off once it is, whatever a matplotlibrc says.)"""
+    figures of the baseline's report take 23-25 s of CPU to save instead of 31-34 s, the same to
+    the byte. (The rc settings keep the layout engine off once it is, whatever a matplotlibrc says.)"""
     rc = {"svg.hashsalt": "aselin", "svg.fonttype": "path", "figure.constrained_layout.use": False}
     with plt.rc_context({**rc, "figure.autolayout": False}):
         fig.set_dpi(PNG_DPI)

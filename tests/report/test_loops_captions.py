@@ -108,6 +108,35 @@ def test_the_root_locus_names_the_roots_beyond_its_frame_and_zooms_on_the_slow_o
     assert f"= {current:.4g} 1/s" in caption
 
 
+def test_a_framed_root_locus_draws_only_its_points_near_the_frame_on_the_whole_locus_colours(baseline):
+    """The speed loop's locus framed at ±470 1/s, its inset at ±63: each scatter holds only the
+    points within its frame (and 2 % beyond), fewer than the locus has, coloured on the scale of
+    log10 k over the whole locus (the colour bar's), and the same as unframed inside the frame."""
+    speed, _ = loop_root_loci(baseline)
+    frames = [((-470.0, 90.0), (-470.0, 470.0)), ((-63.0, 13.0), (-63.0, 63.0))]
+    fig, ax = plot_root_locus(speed, xlim=frames[0][0], ylim=frames[0][1], inset=frames[1])
+    whole, _ = plot_root_locus(speed)
+    try:
+        k = np.broadcast_to(speed.gains[:, None], speed.loci.shape)
+        colours = np.log10(k[k > 0])
+        (every,) = whole.axes[0].collections
+        for axes, ((x0, x1), (y0, y1)) in zip((ax, ax.child_axes[0]), frames, strict=True):
+            (points,) = axes.collections
+            xy = points.get_offsets()
+            assert 0 < len(xy) < colours.size
+            assert np.all((xy[:, 0] >= x0 - 0.02 * (x1 - x0)) & (xy[:, 0] <= x1 + 0.02 * (x1 - x0)))
+            assert np.all((xy[:, 1] >= y0 - 0.02 * (y1 - y0)) & (xy[:, 1] <= y1 + 0.02 * (y1 - y0)))
+            assert (points.norm.vmin, points.norm.vmax) == (colours.min(), colours.max())
+            unframed = every.get_offsets()
+            framed, whole_frame = (
+                (p[:, 0] >= x0) & (p[:, 0] <= x1) & (p[:, 1] >= y0) & (p[:, 1] <= y1) for p in (xy, unframed)
+            )
+            assert np.array_equal(xy[framed], unframed[whole_frame])  # the same points inside the frame
+    finally:
+        plt.close(fig)
+        plt.close(whole)
+
+
 def _tradeoff(dive_speed: float | None = 65.0) -> FlutterTradeoff:
     gains = EmaGains(speed_kp=0.04, speed_ki=1e-8, position_kp=15.0)
     points = tuple(TradeoffPoint(b, 80.0 - 2 * b, gains, b) for b in (1.0, 2.0, 3.0, 4.0))
