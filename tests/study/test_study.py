@@ -407,6 +407,18 @@ def test_the_reports_grids_give_the_same_results_on_a_local_cluster(baseline):
     assert map_in_order(abs, [-1, 2, -3], workers=0) == [1, 2, 3]
 
 
+def test_each_item_starts_on_the_first_worker_free_in_its_order():
+    """map_in_order on 2 workers, the first item 4 s long and three short ones: the short ones all
+    run on the other worker, in their order, and the first ends last. (Given every task at once,
+    Dask sent the third to the first's worker before it knew how long any takes: it ended after
+    the fourth, and in the report the clearance part waited behind the freeplay part so.)"""
+    from aselin.study.engine import map_in_order
+
+    finished: list[int] = []
+    assert map_in_order(time.sleep, [4.0, 0.3, 0.3, 0.3], workers=2, done=finished.append) == [None] * 4
+    assert finished == [1, 2, 3, 0]
+
+
 def test_a_parquet_study_stopped_half_way_keeps_its_cases_in_the_journal_and_resumes(binary, tmp_path, monkeypatch):
     """The Parquet file is rewritten only from time to time (here: never after its first row);
     every completed case is in the journal beside it, read with the file, and the rerun adds the
